@@ -1,0 +1,2 @@
+/* placeholder: implemented in a following commit */
+typedef int mps_placeholder_run_;

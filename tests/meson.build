@@ -1,0 +1,5 @@
+subdir('unit')
+subdir('bad_input')
+subdir('scene')
+subdir('conformance')
+subdir('bench')
