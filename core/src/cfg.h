@@ -48,4 +48,20 @@ mps_status mps_schema_check(const mps_param *schema, const char *owner, mps_err 
 /* Parse one value as the schema says (used for defaults too). */
 mps_status mps_param_parse_check(const mps_param *p, const char *text, char *why, size_t why_len);
 
+/* --- additions (cfg owner) ------------------------------------------------ */
+/* Line of a section's [header] (0 if absent or created by --set). */
+int mps_cfg_section_line(const mps_cfg *c, const char *section);
+/* Was section.key given (or replaced) by a --set override? */
+bool mps_cfg_from_set(const mps_cfg *c, const char *section, const char *key);
+/* Every section of the file must match one of known[]: a name ("simulation")
+ * or a family pattern ending in ".*" ("body.*" matches [body.tank], not [body]).
+ * Else MPS_ERR_INPUT listing each unknown section with its line, the nearest
+ * known name and the known list. */
+mps_status mps_cfg_check_sections(const mps_cfg *c, const char *const *known, size_t nknown, mps_err *e);
+/* Print several built sections (the resolved configuration), blank-line separated. */
+void mps_sections_print(const mps_section *const *secs, size_t n, FILE *f);
+/* A markdown table of a schema (key, type, default, range/choices, unit, help),
+ * preceded by "### title" when title is not NULL: docs/config.md is generated from it. */
+void mps_schema_markdown(const char *title, const mps_param *schema, FILE *f);
+
 #endif

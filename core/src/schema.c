@@ -103,6 +103,11 @@ const mps_param mps_schema_role_type[] = {
      "Which plugin plays this role (KIND_TYPE.so); `mpsfsi plugins` lists them."},
     {0}};
 
+const mps_param mps_schema_effect_type[] = {
+    {"type", MPS_PARAM_STRING, "", 0, 0, NOLIM, NULL, 0, NULL,
+     "Which effect plugin (default: the NAME of [effect.NAME]); `mpsfsi plugins` lists them."},
+    {0}};
+
 const mps_role_section mps_role_sections[] = {
     {"fluid", "fluid"},      {"solid", "solid"},       {"solid.integrator", "integrator"},
     {"coupling", "coupling"}, {"refinement", "refine"}, {"effect.*", "effect"},

@@ -9,7 +9,8 @@ extern const mps_param mps_schema_output[];
 extern const mps_param mps_schema_body[];   /* core keys of [body.NAME]; plugins add role keys */
 extern const mps_param mps_schema_group[];
 extern const mps_param mps_schema_probe[];
-extern const mps_param mps_schema_role_type[]; /* the 'type' key of role sections */
+extern const mps_param mps_schema_role_type[];
+extern const mps_param mps_schema_effect_type[]; /* optional type of [effect.NAME] */ /* the 'type' key of role sections */
 
 /* Role sections and the plugin kind each selects. */
 typedef struct mps_role_section {

@@ -1,0 +1,1 @@
+effect_gravity_src = files('gravity.c')
