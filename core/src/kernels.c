@@ -7,9 +7,9 @@
 mps_real mps_kernel_norm2d(mps_kernel k, mps_real re)
 {
     /* Wendland: 2 pi re^2 * int_0^1 (1-q)^4 (1+4q) q dq = 2 pi re^2 / 14.
-     * MPS weight: 2 pi re^2 * int_0^1 (1/q - 1) q dq = pi re^2 / 3. */
+     * MPS weight: 2 pi re^2 * int_0^1 (1/q - 1) q dq = pi re^2. */
     if (k == MPS_KERNEL_MPS)
-        return 3.0 / (M_PI * re * re);
+        return 1.0 / (M_PI * re * re);
     return 7.0 / (M_PI * re * re);
 }
 

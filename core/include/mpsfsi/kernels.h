@@ -39,7 +39,7 @@ static inline mps_real mps_kernel_dw(mps_kernel k, mps_real r, mps_real re)
 }
 
 /* Normalisation constant so that the 2D integral of c*w over the disc is 1.
- * Wendland: 7/(pi re^2). The MPS weight integrates to pi re^2/3: 3/(pi re^2). */
+ * Wendland: 7/(pi re^2). The MPS weight integrates to pi re^2: 1/(pi re^2). */
 mps_real mps_kernel_norm2d(mps_kernel k, mps_real re);
 
 /* Number density n0 of a square lattice of spacing d0 (sum over j != i). */

@@ -1,1 +1,6 @@
-# unit tests: core
+# Core unit tests.
+foreach t : ['kernels', 'neighbours', 'particles']
+  test('core_' + t, executable('test_core_' + t, files('test_' + t + '.c'),
+         dependencies : [mpsfsi_dep, omp_dep]),
+       suite : 'unit')
+endforeach
