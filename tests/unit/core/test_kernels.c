@@ -36,16 +36,16 @@ int main(void)
             double I = integral((mps_kernel)k, re);
             CHECK(fabs(I - 1.0) < 1e-8, "kernel %d re %g: normalised integral %.12g != 1", k, re, I);
         }
-    /* dw/dr vs central differences: the step 1e-6 re gives truncation ~1e-12 re^-2
-     * relative to |w''|; a tolerance of 1e-6 of the scale 1/re is ample and still
-     * catches any wrong factor. */
+    /* dw/dr vs central differences with step h = 1e-6 re: truncation O(h^2 w''') ~ 1e-12/re
+     * and round-off ~ eps/h ~ 1e-8/re, both far below the tolerance 1e-6/re, while any
+     * wrong factor in dw/dr (whose scale is 1/re) is caught. */
     for (int k = 0; k < 2; k++) {
         double re = 0.031;
         for (double q = 0.05; q < 0.99; q += 0.047) {
             double r = q * re, h = 1e-6 * re;
             double fd = (mps_kernel_w((mps_kernel)k, r + h, re) - mps_kernel_w((mps_kernel)k, r - h, re)) / (2 * h);
             double an = mps_kernel_dw((mps_kernel)k, r, re);
-            CHECK(fabs(fd - an) < 1e-6 * fmax(1.0, fabs(an)) / re * re + 1e-6 * fabs(an),
+            CHECK(fabs(fd - an) < 1e-6 / re,
                   "kernel %d q %g: dw/dr %.10g vs finite difference %.10g", k, q, an, fd);
         }
         CHECK(mps_kernel_w((mps_kernel)k, 0.031, 0.031) == 0.0, "kernel %d: w(re) must vanish", k);
