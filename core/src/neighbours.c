@@ -8,9 +8,14 @@
 
 #include "mpsfsi/neighbours.h"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 typedef struct grid {
     mps_real lo[2], h;
     long nx, ny;
+    long reach; /* stencil half-width in cells: cells of size radius/reach */
     mps_index *cell_start; /* [nx*ny+1] */
     mps_index *cell_pts;   /* [n] */
 } grid;
@@ -77,36 +82,59 @@ static void grid_free(grid *g)
     mps_free(g->cell_pts);
 }
 
-/* Visit neighbours of i; count only (out == NULL) or write them. */
-static mps_index scan(const grid *g, const mps_real *pos, const mps_real *radius, mps_real rg, size_t i,
-                      mps_index *out)
+/* Cell-sorted copies of coordinates (and radii) make the stencil scan walk
+ * contiguous memory. */
+typedef struct sorted {
+    mps_real *x, *y, *r;
+} sorted;
+
+static mps_status sorted_build(sorted *s, const grid *g, const mps_real *pos, const mps_real *radius, size_t n,
+                               mps_err *e)
 {
-    mps_real xi = pos[2 * i], yi = pos[2 * i + 1];
-    mps_real ri = radius ? radius[i] : rg;
-    long cx = cell_coord(xi, g->lo[0], g->h, g->nx), cy = cell_coord(yi, g->lo[1], g->h, g->ny);
-    mps_index k = 0;
-    for (long y = cy - 1; y <= cy + 1; y++) {
-        if (y < 0 || y >= g->ny)
-            continue;
-        for (long x = cx - 1; x <= cx + 1; x++) {
-            if (x < 0 || x >= g->nx)
-                continue;
-            long c = y * g->nx + x;
-            for (mps_index q = g->cell_start[c]; q < g->cell_start[c + 1]; q++) {
-                mps_index j = g->cell_pts[q];
-                if ((size_t)j == i)
-                    continue;
-                mps_real dx = pos[2 * j] - xi, dy = pos[2 * j + 1] - yi;
-                mps_real r = radius ? fmax(ri, radius[j]) : rg;
-                if (dx * dx + dy * dy < r * r) {
-                    if (out)
-                        out[k] = j;
-                    k++;
-                }
-            }
-        }
+    s->x = mps_alloc((n + 1) * sizeof(mps_real));
+    s->y = mps_alloc((n + 1) * sizeof(mps_real));
+    s->r = radius ? mps_alloc((n + 1) * sizeof(mps_real)) : NULL;
+    if (!s->x || !s->y || (radius && !s->r))
+        return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
+    for (size_t q = 0; q < n; q++) {
+        mps_index j = g->cell_pts[q];
+        s->x[q] = pos[2 * j];
+        s->y[q] = pos[2 * j + 1];
+        if (radius)
+            s->r[q] = radius[j];
     }
-    return k;
+    return MPS_OK;
+}
+
+static void sorted_free(sorted *s)
+{
+    mps_free(s->x);
+    mps_free(s->y);
+    mps_free(s->r);
+}
+
+/* A growable per-thread buffer of neighbour indices. */
+typedef struct buf {
+    mps_index *v;
+    size_t n, cap;
+    bool oom;
+} buf;
+
+static bool buf_reserve(buf *b, size_t extra)
+{
+    if (b->n + extra <= b->cap)
+        return true;
+    size_t nc = b->cap ? 2 * b->cap : 4096;
+    while (nc < b->n + extra)
+        nc *= 2;
+    mps_index *v = mps_realloc(b->v, nc * sizeof *v);
+    if (!v) {
+        b->oom = true;
+        return false;
+    }
+    b->v = v;
+    b->cap = nc;
+    return true;
 }
 
 static void sort_small(mps_index *a, mps_index n)
@@ -121,6 +149,47 @@ static void sort_small(mps_index *a, mps_index n)
     }
 }
 
+/* Append the sorted neighbours of i to b; return how many. */
+static mps_index scan(const grid *g, const sorted *s, const mps_real *pos, const mps_real *radius, mps_real rg, size_t i,
+                      buf *b)
+{
+    mps_real xi = pos[2 * i], yi = pos[2 * i + 1];
+    mps_real ri = radius ? radius[i] : rg, rg2 = rg * rg;
+    long cx = cell_coord(xi, g->lo[0], g->h, g->nx), cy = cell_coord(yi, g->lo[1], g->h, g->ny);
+    size_t first = b->n;
+    long R = g->reach;
+    for (long y = cy > R ? cy - R : 0; y <= cy + R && y < g->ny; y++) {
+        long x0 = cx > R ? cx - R : 0, x1 = cx + R < g->nx ? cx + R : g->nx - 1;
+        /* cells x0..x1 of a row are contiguous in the sorted arrays */
+        mps_index q0 = g->cell_start[y * g->nx + x0], q1 = g->cell_start[y * g->nx + x1 + 1];
+        if (!buf_reserve(b, (size_t)(q1 - q0)))
+            return 0;
+        /* Branch-free append: about a third of the candidates pass, unpredictably,
+         * so a branch here costs more than the distance test itself. */
+        mps_index *out = b->v;
+        size_t m = b->n;
+        const mps_index *pts = g->cell_pts;
+        if (radius) {
+            for (mps_index q = q0; q < q1; q++) {
+                mps_real dx = s->x[q] - xi, dy = s->y[q] - yi, r = fmax(ri, s->r[q]);
+                out[m] = pts[q];
+                m += (dx * dx + dy * dy < r * r) & ((size_t)pts[q] != i);
+            }
+        } else {
+            for (mps_index q = q0; q < q1; q++) {
+                mps_real dx = s->x[q] - xi, dy = s->y[q] - yi;
+                out[m] = pts[q];
+                m += (dx * dx + dy * dy < rg2) & ((size_t)pts[q] != i);
+            }
+        }
+        b->n = m;
+    }
+    mps_index k = (mps_index)(b->n - first);
+    if (!b->oom)
+        sort_small(b->v + first, k);
+    return k;
+}
+
 static mps_real max_radius(const mps_real *radius, size_t n, mps_real rg)
 {
     if (!radius)
@@ -131,6 +200,79 @@ static mps_real max_radius(const mps_real *radius, size_t n, mps_real rg)
     return m;
 }
 
+static mps_status ensure_lists(mps_nlist *nl, size_t n, size_t total, mps_err *e)
+{
+    if (nl->n != n || !nl->start) {
+        mps_free(nl->start);
+        nl->start = mps_alloc((n + 1) * sizeof(mps_index));
+        if (!nl->start)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory for neighbour lists");
+    }
+    nl->n = n;
+    if (total > nl->cap || !nl->idx) {
+        mps_free(nl->idx);
+        nl->cap = total + total / 4 + 16;
+        nl->idx = mps_alloc(nl->cap * sizeof(mps_index));
+        if (!nl->idx)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory for %zu neighbour pairs", total);
+    }
+    return MPS_OK;
+}
+
+/* One pass: each thread scans a static contiguous range of particles into its
+ * own buffer; the buffers are then concatenated in thread order, which is
+ * particle order, so the result does not depend on the thread count. */
+#define MPS_MAX_THREADS 256
+static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, const mps_real *pos,
+                             const mps_real *radius, mps_real rg, size_t n, mps_err *e)
+{
+    buf bufs[MPS_MAX_THREADS] = {{0}};
+    size_t lo[MPS_MAX_THREADS + 1] = {0};
+    mps_index *count = mps_alloc((n + 1) * sizeof *count);
+    if (!count)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
+    int nthreads = 1;
+#pragma omp parallel
+    {
+        int t = 0, nt = 1;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+        nt = omp_get_num_threads();
+#endif
+        if (nt > MPS_MAX_THREADS)
+            nt = MPS_MAX_THREADS;
+#pragma omp single
+        nthreads = nt;
+        if (t < nt) {
+            size_t a = n * (size_t)t / (size_t)nt, b = n * (size_t)(t + 1) / (size_t)nt;
+            lo[t] = a;
+            for (size_t i = a; i < b; i++)
+                count[i] = scan(g, s, pos, radius, rg, i, &bufs[t]);
+        }
+    }
+    mps_status st = MPS_OK;
+    size_t total = 0;
+    for (int t = 0; t < nthreads; t++) {
+        total += bufs[t].n;
+        if (bufs[t].oom)
+            st = mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
+    }
+    if (st == MPS_OK)
+        st = ensure_lists(nl, n, total, e);
+    if (st == MPS_OK) {
+        nl->start[0] = 0;
+        for (size_t i = 0; i < n; i++)
+            nl->start[i + 1] = nl->start[i] + count[i];
+        for (int t = 0; t < nthreads; t++)
+            if (bufs[t].n)
+                memcpy(nl->idx + nl->start[lo[t]], bufs[t].v, bufs[t].n * sizeof(mps_index));
+    }
+    for (int t = 0; t < nthreads; t++)
+        mps_free(bufs[t].v);
+    mps_free(count);
+    return st;
+}
+
 mps_status mps_nlist_build(mps_nlist *nl, const mps_real *pos, size_t n, const mps_real *radius,
                            mps_real r_global, mps_err *e)
 {
@@ -138,45 +280,19 @@ mps_status mps_nlist_build(mps_nlist *nl, const mps_real *pos, size_t n, const m
     if (!(rmax > 0.0))
         return mps_err_set(e, MPS_ERR_INTERNAL, "neighbour search radius must be positive (got %g)", rmax);
     grid g = {0};
-    mps_status st = grid_build(&g, pos, n, rmax, e);
-    if (st != MPS_OK) {
-        grid_free(&g);
-        return st;
-    }
-    if (nl->n != n || !nl->start) {
-        mps_free(nl->start);
-        nl->start = mps_alloc((n + 1) * sizeof(mps_index));
-        if (!nl->start) {
-            grid_free(&g);
-            return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory for neighbour lists");
-        }
-    }
-    nl->n = n;
+    sorted s = {0};
+    /* Cells of half the radius with a 5x5 stencil scan ~30% fewer candidates
+     * than radius-sized cells with 3x3 (25/4 vs 9 radius^2 of area). */
+    mps_status st = grid_build(&g, pos, n, 0.5 * rmax, e);
+    g.reach = (long)ceil(rmax / g.h - 1e-12);
+    if (st == MPS_OK)
+        st = sorted_build(&s, &g, pos, radius, n, e);
+    if (st == MPS_OK)
+        st = fill_lists(nl, &g, &s, pos, radius, r_global, n, e);
     nl->radius = rmax;
-    nl->start[0] = 0;
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++)
-        nl->start[i + 1] = scan(&g, pos, radius, r_global, i, NULL);
-    for (size_t i = 0; i < n; i++)
-        nl->start[i + 1] += nl->start[i];
-    size_t total = (size_t)nl->start[n];
-    if (total > nl->cap || !nl->idx) {
-        mps_free(nl->idx);
-        nl->cap = total + total / 4 + 16;
-        nl->idx = mps_alloc(nl->cap * sizeof(mps_index));
-        if (!nl->idx) {
-            grid_free(&g);
-            return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory for %zu neighbour pairs", total);
-        }
-    }
-#pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < n; i++) {
-        mps_index *seg = nl->idx + nl->start[i];
-        mps_index k = scan(&g, pos, radius, r_global, i, seg);
-        sort_small(seg, k);
-    }
+    sorted_free(&s);
     grid_free(&g);
-    return MPS_OK;
+    return st;
 }
 
 void mps_nlist_free(mps_nlist *nl)
