@@ -517,6 +517,9 @@ static mps_status start(run_state *rs, mps_core *c, const mps_run_opts *o)
 static mps_status finish(run_state *rs, mps_core *c, mps_status st)
 {
     if (st == MPS_OK || st == MPS_STOP) {
+        /* The end state is always recorded, whatever the sampling intervals. */
+        if (st == MPS_OK && mps_probes_last_time(c) < c->t)
+            st = mps_probes_sample(c);
         if (st == MPS_OK)
             st = output_if_due(rs, c, !rs->snap || rs->snap_times[rs->snap - 1] < c->t);
         if (st == MPS_OK || st == MPS_STOP) {

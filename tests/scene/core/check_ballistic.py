@@ -62,4 +62,35 @@ pb = open(os.path.join(rest, "probes.csv")).read()
 if pa != pb:
     sys.exit("FAIL: restarted probes.csv differs from the uninterrupted run's")
 print(f"restart: {snaps[-1]} and probes.csv identical")
+
+# 3. SIGINT mid-run: the run finishes its step, writes a checkpoint and a
+# summary with status "stopped", exits 0; a restart from that checkpoint ends
+# exactly where an uninterrupted run ends (closed form at t = 1).
+import signal, time
+sig = os.path.join(work, "sigint")
+for dt in ("1e-5", "1e-6", "1e-7"):  # finer until the run is still going when the signal comes
+    long_run = ["--set", f"simulation.dt_max={dt}", "--set", "simulation.threads=1",
+                "--set", "output.probe_every=0.01", "--set", "output.every=0.5"]
+    p = subprocess.Popen([mpsfsi, "run", scene, "--out", sig, "--quiet"] + long_run,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.3)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=600)
+    if p.returncode != 0:
+        sys.exit(f"FAIL: interrupted run exited {p.returncode}: {err}")
+    if json.load(open(os.path.join(sig, "summary.json")))["status"] == "stopped":
+        break
+s3 = json.load(open(os.path.join(sig, "summary.json")))
+if s3["status"] != "stopped" or not (0 < s3["simulated_time"] < 1.0):
+    sys.exit(f"FAIL: expected a stop before the end, got status {s3['status']} at t = {s3['simulated_time']}")
+if not os.path.exists(os.path.join(sig, "checkpoint.chk")) or any(".tmp." in f for f in os.listdir(sig)):
+    sys.exit("FAIL: the interrupted run must leave checkpoint.chk and no temporary files")
+resumed = os.path.join(work, "resumed")
+run(resumed, "--restart", os.path.join(sig, "checkpoint.chk"), *long_run)
+last = list(csv.DictReader(open(os.path.join(resumed, "probes.csv"))))[-1]
+t = float(last["t"])
+ey = y0 + vy0 * t - 0.5 * g * t * t
+if abs(t - 1.0) > 1e-9 or abs(float(last["y"]) - ey) > 1e-8:
+    sys.exit(f"FAIL: resumed run ended at t={t}, y={last['y']} (closed form {ey})")
+print(f"SIGINT: stopped at t = {s3['simulated_time']:.4g} s, resumed to t = 1 on the closed form")
 print("1 passed, 0 failed")
