@@ -288,6 +288,8 @@ static mps_status write_checkpoint(run_state *rs, mps_core *c, const char *name)
     snprintf(path, sizeof path, "%s/%s", c->outdir, name);
     if (st == MPS_OK)
         st = mps_checkpoint_write(path, b, &c->err);
+    if (st != MPS_OK && c->err.status == MPS_OK)
+        mps_err_set(&c->err, st, "writing checkpoint %s: %s", path, mps_blob_error(b) ? mps_blob_error(b) : mps_status_name(st));
     mps_blob_free(&b);
     return st;
 }
@@ -316,9 +318,10 @@ static mps_status read_checkpoint(run_state *rs, mps_core *c, const char *path)
         st = mps_probes_load(c, b);
     if (st == MPS_OK)
         st = plugin_blobs(c, b, false);
-    mps_blob_free(&b);
     if (st != MPS_OK && c->err.status == MPS_OK)
-        mps_err_set(&c->err, MPS_ERR_INPUT, "%s: checkpoint does not match this scene", path);
+        mps_err_set(&c->err, MPS_ERR_INPUT, "%s: checkpoint does not match this scene (%s)", path,
+                    mps_blob_error(b) ? mps_blob_error(b) : "a record is missing or has another size");
+    mps_blob_free(&b);
     return st;
 }
 

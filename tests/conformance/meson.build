@@ -5,7 +5,7 @@ foreach k, m : plugin_modules
 endforeach
 test('plugin_descriptors', executable('test_plugin_descriptors', files('test_descriptors.c'),
        dependencies : [mpsfsi_internal_dep]),
-     args : [build_plugin_dir], depends : all_plugins, suite : 'conformance')
+     args : [build_plugin_dir, '@0@'.format(plugin_modules.keys().length())], depends : all_plugins, suite : 'conformance')
 test('plugin_create_destroy', python3,
      args : [files('run_scenes.py'), mpsfsi_exe, build_plugin_dir, meson.current_source_dir() / 'scenes',
              meson.current_build_dir() / 'work'],

@@ -5,6 +5,7 @@
  * hooks name valid stages and functions; field declarations are complete;
  * create and destroy exist. One generic suite for all plugins of all kinds. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cfg.h"
@@ -80,10 +81,11 @@ static void visit(void *u, const char *kind, const char *name, const char *path,
 
 int main(int argc, char **argv)
 {
-    if (argc != 2) {
-        fprintf(stderr, "usage: %s PLUGIN_DIR\n", argv[0]);
+    if (argc < 2 || argc > 3) {
+        fprintf(stderr, "usage: %s PLUGIN_DIR [MIN_PLUGINS]\n", argv[0]);
         return 2;
     }
+    int min_plugins = argc == 3 ? atoi(argv[2]) : 1;
     const char *dirs[1] = {argv[1]};
     mps_loader *l = NULL;
     mps_err e = {0};
@@ -93,8 +95,8 @@ int main(int argc, char **argv)
         return 1;
     }
     mps_loader_destroy(&l);
-    if (t.plugins < 2)
-        fail(&t, argv[1], "fewer than two plugins found: the scan itself is broken");
+    if (t.plugins < min_plugins)
+        fail(&t, argv[1], "fewer plugins found than expected: the scan itself is broken");
     printf("%d plugins, %d failures\n", t.plugins, t.fails);
     return t.fails ? 1 : 0;
 }
