@@ -170,7 +170,7 @@ mps_status mps_blob_find(mps_blob *b, const char *tag, const void **data, size_t
         return blob_fail(b, MPS_ERR_INPUT,
                          "checkpoint has no record '%s' (written by a different scene or "
                          "plugin version?)",
-                         tag);
+                         tag ? tag : "(null)");
     *data = b->buf + r->data_off;
     *n = r->data_len;
     return MPS_OK;
