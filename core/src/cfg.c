@@ -529,19 +529,41 @@ static bool has_range(const mps_param *p)
     return numeric && (p->flags & (MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX)) != (MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX);
 }
 
+/* Integers are printed in full ("2000000000", not "2e+09"): users copy them. */
+static void format_bound(const mps_param *p, double v, char *buf, size_t n)
+{
+    if (p->type == MPS_PARAM_INT && v > -1e15 && v < 1e15)
+        snprintf(buf, n, "%.0f", v);
+    else
+        snprintf(buf, n, "%g", v);
+}
+
 /* "(0, 1)", "[0, 10]", "(0, +inf)": open/closed as the flags say. */
 static void format_interval(const mps_param *p, char *buf, size_t n)
 {
-    char lo[40], hi[40];
-    if (p->flags & MPS_PARAM_NO_MIN)
+    char lo[48], hi[48], v[40];
+    if (p->flags & MPS_PARAM_NO_MIN) {
         snprintf(lo, sizeof lo, "(-inf");
-    else
-        snprintf(lo, sizeof lo, "%c%g", (p->flags & MPS_PARAM_MIN_OPEN) ? '(' : '[', p->min);
-    if (p->flags & MPS_PARAM_NO_MAX)
+    } else {
+        format_bound(p, p->min, v, sizeof v);
+        snprintf(lo, sizeof lo, "%c%s", (p->flags & MPS_PARAM_MIN_OPEN) ? '(' : '[', v);
+    }
+    if (p->flags & MPS_PARAM_NO_MAX) {
         snprintf(hi, sizeof hi, "+inf)");
-    else
-        snprintf(hi, sizeof hi, "%g%c", p->max, (p->flags & MPS_PARAM_MAX_OPEN) ? ')' : ']');
+    } else {
+        format_bound(p, p->max, v, sizeof v);
+        snprintf(hi, sizeof hi, "%s%c", v, (p->flags & MPS_PARAM_MAX_OPEN) ? ')' : ']');
+    }
     snprintf(buf, n, "%s, %s", lo, hi);
+}
+
+void mps_param_range_text(const mps_param *p, char *buf, size_t n)
+{
+    if (n == 0)
+        return;
+    buf[0] = '\0';
+    if (has_range(p))
+        format_interval(p, buf, n);
 }
 
 static void format_choices(const char *choices, char *buf, size_t n)
@@ -694,7 +716,8 @@ static mps_status parse_choice(const mps_param *p, const char *t, parsed *o, cha
     char store[1024];
     snprintf(store, sizeof store, "%s", c);
     int nw = 0;
-    for (char *tok = strtok(store, "|"); tok && nw < 64; tok = strtok(NULL, "|")) {
+    char *save = NULL;
+    for (char *tok = strtok_r(store, "|", &save); tok && nw < 64; tok = strtok_r(NULL, "|", &save)) {
         if (strcasecmp(tok, t) == 0) {
             o->choice = nw;
             return MPS_OK;
@@ -707,40 +730,36 @@ static mps_status parse_choice(const mps_param *p, const char *t, parsed *o, cha
     return why_fail(why, n, p, "'%s' is not a valid choice", t);
 }
 
+/* One component of a VEC: a finite real inside the key's range. */
+static mps_status parse_component(const mps_param *p, const char *tok, int idx, double *v, char *why, size_t n)
+{
+    if (!parse_real(tok, v))
+        return why_fail(why, n, p, "component %d '%s' is not a real number", idx, tok);
+    if (!in_range(p, *v)) {
+        char rng[96], u[40];
+        format_interval(p, rng, sizeof rng);
+        snprintf(why, n, "component %d (%s) is outside the allowed range %s%s", idx, tok, rng,
+                 unit_suffix(p, u, sizeof u));
+        return MPS_ERR_INPUT;
+    }
+    return MPS_OK;
+}
+
 static mps_status parse_vec(const mps_param *p, const char *t, parsed *o, char *why, size_t n)
 {
+    size_t cap = strlen(t) / 2 + 1; /* components need a separator each: never more than this */
     char *copy = mps_strdup(t);
-    int cap = 8, count = 0;
-    double *v = mps_alloc((size_t)cap * sizeof *v);
-    if (!copy || !v) {
-        mps_free(copy);
-        mps_free(v);
-        snprintf(why, n, "out of memory");
-        return MPS_ERR_INTERNAL;
-    }
+    double *v = mps_alloc(cap * sizeof *v);
     mps_status st = MPS_OK;
-    char *save = NULL;
-    for (char *tok = strtok_r(copy, " \t,", &save); tok && st == MPS_OK; tok = strtok_r(NULL, " \t,", &save)) {
-        if (count == cap) {
-            double *nv = mps_realloc(v, (size_t)(cap *= 2) * sizeof *v);
-            if (!nv) {
-                snprintf(why, n, "out of memory");
-                st = MPS_ERR_INTERNAL;
-                break;
-            }
-            v = nv;
-        }
-        if (!parse_real(tok, &v[count])) {
-            st = why_fail(why, n, p, "component %d '%s' is not a real number", count + 1, tok);
-        } else if (!in_range(p, v[count])) {
-            char rng[96], u[40];
-            format_interval(p, rng, sizeof rng);
-            snprintf(why, n, "component %d (%s) is outside the allowed range %s%s", count + 1, tok, rng,
-                     unit_suffix(p, u, sizeof u));
-            st = MPS_ERR_INPUT;
-        }
-        count++;
+    int count = 0;
+    if (!copy || !v) {
+        snprintf(why, n, "out of memory");
+        st = MPS_ERR_INTERNAL;
     }
+    char *save = NULL;
+    for (char *tok = copy ? strtok_r(copy, " \t,", &save) : NULL; tok && st == MPS_OK;
+         tok = strtok_r(NULL, " \t,", &save), count++)
+        st = parse_component(p, tok, count + 1, &v[count], why, n);
     if (st == MPS_OK && (count == 0 || (p->ncomp > 0 && count != p->ncomp)))
         st = why_fail(why, n, p, "got %d number%s", count, count == 1 ? "" : "s");
     mps_free(copy);
@@ -803,8 +822,8 @@ static bool default_is_value(const mps_param *p)
 
 static mps_status schema_bug(mps_err *e, const char *owner, const char *key, const char *why)
 {
-    return mps_err_set(e, MPS_ERR_INTERNAL, "schema of %s: key '%s': %s (a bug in %s, not in your input)", owner,
-                       key ? key : "(null)", why, owner);
+    return mps_err_set(e, MPS_ERR_INTERNAL, "schema of %s: key '%s': %s (a bug in that code, not in your input)",
+                       owner, key ? key : "(null)", why);
 }
 
 static mps_status check_param(const mps_param *p, const char *owner, mps_err *e)
@@ -1162,6 +1181,10 @@ void mps_section_print(const mps_section *s, FILE *f)
         const sec_val *v = &s->vals[i];
         if (!v->text) {
             fprintf(f, "; %s = (not set)\n", v->p->key);
+            continue;
+        }
+        if (!v->given && !*v->text) { /* as a comment, so reading the print back keeps it unset */
+            fprintf(f, "; %s = (empty)  ; default\n", v->p->key);
             continue;
         }
         const char *q = needs_quotes(v->text) ? "\"" : "";

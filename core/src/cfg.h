@@ -58,6 +58,9 @@ bool mps_cfg_from_set(const mps_cfg *c, const char *section, const char *key);
  * Else MPS_ERR_INPUT listing each unknown section with its line, the nearest
  * known name and the known list. */
 mps_status mps_cfg_check_sections(const mps_cfg *c, const char *const *known, size_t nknown, mps_err *e);
+/* The allowed interval of a REAL/INT/VEC key as users see it in messages:
+ * "(0, 1)", "[0, 10]", "(0, +inf)"; "" when the key has no bounds. */
+void mps_param_range_text(const mps_param *p, char *buf, size_t n);
 /* Print several built sections (the resolved configuration), blank-line separated. */
 void mps_sections_print(const mps_section *const *secs, size_t n, FILE *f);
 /* A markdown table of a schema (key, type, default, range/choices, unit, help),

@@ -457,74 +457,72 @@ static void visit_dir_entry(void *u, mps_loader_visit_fn fn, const char *dir, co
     fn(u, NULL, NULL, p, NULL, "not named KIND_NAME.so (kind: lower-case letters; name: lower-case letters, digits, '_')");
 }
 
-/* Plugins found in the folders, unique by kind.name. Oddly named .so files are reported at once. */
-static mps_status collect_entries(const mps_loader *l, mps_loader_visit_fn fn, void *u, entry **out, size_t *n,
-                                  mps_err *e)
+typedef struct entries {
+    entry *v;
+    size_t n, cap;
+} entries;
+
+/* Add kind.name once (the first folder wins, as in mps_loader_load's search order). */
+static bool entries_add(entries *es, const char *kind, const char *name)
 {
-    entry *v = NULL;
-    size_t cnt = 0, cap = 0;
+    for (size_t j = 0; j < es->n; j++)
+        if (strcmp(es->v[j].kind, kind) == 0 && strcmp(es->v[j].name, name) == 0)
+            return true;
+    void *p = es->v;
+    if (!grow(&p, &es->cap, es->n, sizeof *es->v))
+        return false;
+    es->v = p;
+    es->v[es->n].kind = mps_strdup(kind);
+    es->v[es->n].name = mps_strdup(name);
+    es->n++;
+    return es->v[es->n - 1].kind && es->v[es->n - 1].name;
+}
+
+/* Plugins found in the folders, unique by kind.name. Oddly named .so files are reported at once. */
+static mps_status collect_entries(const mps_loader *l, mps_loader_visit_fn fn, void *u, entries *es, mps_err *e)
+{
     for (size_t i = 0; i < l->ndirs; i++) {
         DIR *d = opendir(l->dirs[i]);
         if (!d)
             continue;
-        for (struct dirent *de; (de = readdir(d));) {
+        bool ok = true;
+        for (struct dirent *de; ok && (de = readdir(d));) {
             char k[256], nm[256];
             size_t len = strlen(de->d_name);
             if (len < 4 || strcmp(de->d_name + len - 3, ".so") != 0)
                 continue;
-            if (!split_file_name(de->d_name, k, nm, sizeof k)) {
+            if (split_file_name(de->d_name, k, nm, sizeof k))
+                ok = entries_add(es, k, nm);
+            else
                 visit_dir_entry(u, fn, l->dirs[i], de->d_name);
-                continue;
-            }
-            bool dup = false;
-            for (size_t j = 0; j < cnt && !dup; j++)
-                dup = strcmp(v[j].kind, k) == 0 && strcmp(v[j].name, nm) == 0;
-            void *p = v;
-            if (dup)
-                continue;
-            if (!grow(&p, &cap, cnt, sizeof *v)) {
-                closedir(d);
-                *out = v;
-                *n = cnt;
-                return oom(e);
-            }
-            v = p;
-            v[cnt].kind = mps_strdup(k);
-            v[cnt].name = mps_strdup(nm);
-            cnt++;
         }
         closedir(d);
+        if (!ok)
+            return oom(e);
     }
-    if (cnt)
-        qsort(v, cnt, sizeof *v, cmp_entry);
-    *out = v;
-    *n = cnt;
+    if (es->n > 1)
+        qsort(es->v, es->n, sizeof *es->v, cmp_entry);
     return MPS_OK;
 }
 
 mps_status mps_loader_scan(mps_loader *l, mps_loader_visit_fn fn, void *u, mps_err *e)
 {
-    entry *v = NULL;
-    size_t n = 0;
-    mps_status st = collect_entries(l, fn, u, &v, &n, e);
-    for (size_t i = 0; st == MPS_OK && i < n; i++) {
-        if (!v[i].kind || !v[i].name) {
-            st = oom(e);
-            break;
-        }
+    entries es = {0};
+    mps_status st = collect_entries(l, fn, u, &es, e);
+    for (size_t i = 0; st == MPS_OK && i < es.n; i++) {
         mps_err pe = {0};
         const mps_plugin_desc *d = NULL;
         const char *path = NULL;
-        if (mps_loader_load(l, v[i].kind, v[i].name, NULL, &d, &path, &pe) == MPS_OK)
-            fn(u, v[i].kind, v[i].name, path, d, NULL);
+        if (mps_loader_load(l, es.v[i].kind, es.v[i].name, NULL, &d, &path, &pe) == MPS_OK)
+            fn(u, es.v[i].kind, es.v[i].name, path, d, NULL);
         else
-            fn(u, v[i].kind, v[i].name, NULL, NULL, pe.msg);
+            fn(u, es.v[i].kind, es.v[i].name, NULL, NULL, pe.msg);
     }
-    for (size_t i = 0; i < n; i++) {
-        mps_free(v[i].kind);
-        mps_free(v[i].name);
+    for (size_t i = 0; i < es.n; i++) {
+        mps_free(es.v[i].kind);
+        mps_free(es.v[i].name);
     }
-    mps_free(v);
+    mps_free(es.v);
     return st;
 }
 
@@ -539,23 +537,14 @@ static const char *type_name(mps_param_type t)
 
 static void describe_range(const mps_param *p, FILE *f)
 {
+    char rng[128];
     if (p->type == MPS_PARAM_CHOICE) {
         fprintf(f, " {%s}", p->choices ? p->choices : "");
         return;
     }
-    bool numeric = p->type == MPS_PARAM_REAL || p->type == MPS_PARAM_INT || p->type == MPS_PARAM_VEC;
-    unsigned nolim = MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX;
-    if (!numeric || (p->flags & nolim) == nolim)
-        return;
-    fputc(' ', f);
-    if (p->flags & MPS_PARAM_NO_MIN)
-        fputs("(-inf", f);
-    else
-        fprintf(f, "%c%g", (p->flags & MPS_PARAM_MIN_OPEN) ? '(' : '[', p->min);
-    if (p->flags & MPS_PARAM_NO_MAX)
-        fputs(", +inf)", f);
-    else
-        fprintf(f, ", %g%c", p->max, (p->flags & MPS_PARAM_MAX_OPEN) ? ')' : ']');
+    mps_param_range_text(p, rng, sizeof rng);
+    if (*rng)
+        fprintf(f, " %s", rng);
 }
 
 static void describe_params(const mps_param *params, const char *indent, FILE *f)

@@ -2,3 +2,4 @@
 subdir('core')
 subdir('cfg')
 subdir('io')
+subdir('integrators')

@@ -8,3 +8,10 @@ test('csv_cloud', python3,
   args : [files('check_csv.py'), mpsfsi_exe, meson.current_source_dir() / 'csv_cloud.ini',
           meson.current_build_dir() / 'csv_cloud'],
   depends : [plugin_modules['integrator_symplectic']], suite : 'scene', timeout : 60)
+# Thread-count independence on a fluid scene (exercises the parallel loops of the
+# core and of fluid.mps), coarse and short.
+test('threads_independent_hydrostatic', python3,
+  args : [files('check_threads.py'), mpsfsi_exe, meson.project_source_root() / 'configs/hydrostatic.ini',
+          meson.current_build_dir() / 'threads_hs', '--set', 'simulation.spacing=0.05',
+          '--set', 'simulation.end_time=0.2'],
+  depends : [plugin_modules['effect_gravity'], plugin_modules['fluid_mps']], suite : 'scene', timeout : 120)
