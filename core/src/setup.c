@@ -185,8 +185,31 @@ static mps_status unknown_section(mps_core *c, const char *sec)
                        mps_cfg_file(c->cfg), sec);
 }
 
+/* Every section must be claimed by the core, a role, or a loaded plugin's
+ * section family; the check names the nearest known section for a typo. */
+static mps_status check_known_sections(mps_core *c)
+{
+    const char *known[96] = {"simulation", "output", "plugins", "body.*", "group.*", "probe.*"};
+    size_t n = 6;
+    for (size_t r = 0; r < mps_role_section_count && n < 96; r++)
+        known[n++] = mps_role_sections[r].section;
+    for (int i = 0; i < c->nplugins; i++)
+        for (const mps_section_decl *d = c->plugins[i].desc->sections; d && d->pattern && n < 96; d++)
+            if (strcmp(d->pattern, "body.*") != 0)
+                known[n++] = d->pattern;
+    mps_status st = mps_cfg_check_sections(c->cfg, known, n, &c->err);
+    if (st != MPS_OK) {
+        size_t len = strlen(c->err.msg);
+        snprintf(c->err.msg + len, sizeof c->err.msg - len,
+                 "\n(sections such as [bc.NAME] belong to the plugin that declares them and exist only when that "
+                 "plugin's role is in the scene)");
+    }
+    return st;
+}
+
 static mps_status validate_sections(mps_core *c)
 {
+    MPS_TRY(check_known_sections(c));
     static const char *const always[] = {"simulation", "output", "plugins"};
     for (size_t a = 0; a < 3; a++) { /* core sections exist even when absent from the file */
         if (mps_cfg_has_section(c->cfg, always[a]))
