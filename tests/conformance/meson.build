@@ -10,3 +10,6 @@ test('plugin_create_destroy', python3,
      args : [files('run_scenes.py'), mpsfsi_exe, build_plugin_dir, meson.current_source_dir() / 'scenes',
              meson.current_build_dir() / 'work'],
      depends : all_plugins, suite : 'conformance', timeout : 120)
+test('config_reference_current', python3,
+     args : [files('check_config_doc.py'), mpsfsi_exe, meson.project_source_root() / 'docs/config.md'],
+     depends : all_plugins, suite : 'conformance')

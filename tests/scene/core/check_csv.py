@@ -4,7 +4,7 @@ With no force the motion is x0 + v0 t exactly (to round-off, tolerance 1e-12 m
 on O(1) values); the relative path of the CSV is resolved against the INI's
 folder (the test runs from another working directory)."""
 import csv, os, subprocess, sys
-mpsfsi, scene, out = sys.argv[1:4]
+mpsfsi, scene, out = (os.path.abspath(a) for a in sys.argv[1:4])
 r = subprocess.run([mpsfsi, "run", scene, "--out", out, "--quiet"], capture_output=True, text=True, cwd="/")
 if r.returncode != 0:
     sys.exit(f"FAIL: exit {r.returncode}: {r.stderr}")
