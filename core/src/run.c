@@ -208,6 +208,24 @@ static mps_status write_snapshot(run_state *rs, mps_core *c, const char *fname)
     return mps_vtp_write(path, c->P, rs->out_fields, rs->nout, c->t, &c->err);
 }
 
+/* A diagnostic snapshot carries every field, whatever [output] fields says. */
+static mps_status write_full_snapshot(mps_core *c, const char *fname, double t)
+{
+    int nf = mps_field_count(c->P), k = 0;
+    mps_field *all = mps_alloc((size_t)(nf + 1) * sizeof *all);
+    if (!all)
+        return MPS_ERR_INTERNAL;
+    for (mps_field f = 0; f < nf; f++)
+        if (f != MPS_F_POS)
+            all[k++] = f;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", c->outdir, fname);
+    mps_err e = {0};
+    mps_status st = mps_vtp_write(path, c->P, all, k, t, &e);
+    mps_free(all);
+    return st;
+}
+
 static mps_status write_pvd(run_state *rs, mps_core *c)
 {
     char path[4096], **names = mps_alloc((size_t)(rs->snap + 1) * sizeof(char *));
@@ -474,12 +492,10 @@ static mps_status save_failure(run_state *rs, mps_core *c)
     /* The state at the start of the failing step, for inspection: positions and
      * velocities as they were; other fields as at the failure. */
     mps_pview v = mps_particles_view(c->P);
-    mps_err keep = c->err;
-    write_snapshot(rs, c, "failure.vtp");
+    write_full_snapshot(c, "failure.vtp", c->t);
     memcpy(v.pos, rs->backup, 2 * v.n * sizeof(mps_real));
     memcpy(v.vel, rs->backup + 2 * v.n, 2 * v.n * sizeof(mps_real));
-    write_snapshot(rs, c, "last_good.vtp");
-    c->err = keep;
+    write_full_snapshot(c, "last_good.vtp", c->t);
     return MPS_OK;
 }
 

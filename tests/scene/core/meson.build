@@ -15,3 +15,13 @@ test('threads_independent_hydrostatic', python3,
           meson.current_build_dir() / 'threads_hs', '--set', 'simulation.spacing=0.05',
           '--set', 'simulation.end_time=0.2'],
   depends : [plugin_modules['effect_gravity'], plugin_modules['fluid_mps']], suite : 'scene', timeout : 120)
+# Numerical failure: a test-only plugin injects NaN; the run must stop with a diagnosis.
+fault_module = shared_module('effect_fault', files('fault_plugin.c'), name_prefix : '',
+  dependencies : [mpsfsi_dep], gnu_symbol_visibility : 'hidden')
+fault_conf = configuration_data()
+fault_conf.set('FAULT_DIR', meson.current_build_dir())
+fault_ini = configure_file(input : 'fault.ini.in', output : 'fault.ini', configuration : fault_conf)
+test('numerical_failure_diagnosis', python3,
+  args : [files('check_fault.py'), mpsfsi_exe, fault_ini, meson.current_build_dir() / 'fault_out'],
+  depends : [fault_module, plugin_modules['effect_gravity'], plugin_modules['integrator_symplectic']],
+  suite : 'scene', timeout : 60)
