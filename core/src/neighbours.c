@@ -232,7 +232,9 @@ static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, cons
     if (!count)
         return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
     int nthreads = 1;
-#pragma omp parallel
+/* Small lists are built serially: entering a parallel region costs more than
+     * the whole build below a few thousand particles. */
+#pragma omp parallel if (n > 4096)
     {
         int t = 0, nt = 1;
 #ifdef _OPENMP

@@ -391,11 +391,11 @@ static mps_status write_summary(run_state *rs, mps_core *c, mps_status st)
     }
     mps_json_arr_end(j);
     mps_json_obj_begin(j, "stages"); /* wall time per stage, summed over its hooks */
-    for (int st = 0; st < MPS_STAGE_COUNT; st++) {
+    for (int sg = 0; sg < MPS_STAGE_COUNT; sg++) {
         double w = 0.0;
         for (int k = 0; k < c->nhooks; k++)
-            w += c->hooks[k].stage == (mps_stage)st ? c->hooks[k].wall : 0.0;
-        mps_json_num(j, mps_stage_name((mps_stage)st), w);
+            w += c->hooks[k].stage == (mps_stage)sg ? c->hooks[k].wall : 0.0;
+        mps_json_num(j, mps_stage_name((mps_stage)sg), w);
     }
     mps_json_obj_end(j);
     mps_json_arr_begin(j, "hooks");

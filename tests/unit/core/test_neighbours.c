@@ -56,7 +56,7 @@ static void compare(const mps_nlist *nl, const double *pos, size_t n, const doub
 
 int main(void)
 {
-    const size_t n = 3000;
+    const size_t n = 6000; /* above the serial threshold (4096), so 2 threads really run */
     double *pos = malloc(2 * n * sizeof *pos), *rad = malloc(n * sizeof *rad);
     unsigned seed = 7;
     for (size_t i = 0; i < n; i++) {
