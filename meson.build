@@ -25,7 +25,8 @@ sundials_dep = declare_dependency(dependencies : [
   cc.find_library('sundials_arkode'), cc.find_library('sundials_nvecserial'),
   cc.find_library('sundials_sunmatrixsparse'), cc.find_library('sundials_sunlinsolklu'),
   cc.find_library('sundials_sunlinsolspgmr'), cc.find_library('sundials_sunlinsolpcg'),
-  cc.find_library('sundials_sunnonlinsolnewton')])
+  cc.find_library('sundials_sunnonlinsolnewton'),
+  cc.find_library('sundials_nvecmanyvector')])
 
 plugin_dir = get_option('prefix') / get_option('libdir') / 'mpsfsi' / 'plugins'
 build_plugin_dir = meson.current_build_dir() / 'plugins'

@@ -24,9 +24,9 @@ static const mps_param params[] = {
     {"scheme", MPS_PARAM_CHOICE, "verlet", 0, 0, 0, "verlet|euler", 0, NULL,
      "verlet: velocity Verlet (kick-drift-kick, 2nd order, one force evaluation per sub-step); euler: "
      "symplectic Euler (1st order). Both conserve linear and angular momentum and keep energy bounded."},
-    {"safety", MPS_PARAM_REAL, "0.5", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",
-     "Sub-step = safety x the model's stable step d0/c_p (c_p = sqrt((lambda+2mu)/rho)); the scheme's "
-     "limit with the elastic model's re = 3 d0 is measured in docs/validation-solid.md."},
+    {"safety", MPS_PARAM_REAL, "0.8", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",
+     "Sub-step = safety x the model's stable step (solid.elastic: min of the CFL step d0/c_p, "
+     "c_p = sqrt((lambda+2mu)/rho), and the measured spectral limit 2/omega_max; see docs/validation-solid.md)."},
     {"max_substeps", MPS_PARAM_INT, "100000", 1, 1e9, 0, NULL, 0, "",
      "More sub-steps than this per outer step is a numerical failure (the outer step is far too large)."},
     {0}};

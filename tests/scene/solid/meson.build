@@ -1,1 +1,30 @@
-# scene tests: solid
+# Scene tests of the elastic solid and the symplectic integrator (CLI runs,
+# checkers in Python 3, standard library only). Runs are forced to 1 thread:
+# results do not depend on it, and the test machine is shared.
+if 'solid_elastic' in plugin_modules and 'integrator_symplectic' in plugin_modules
+  solid_deps = [plugin_modules['solid_elastic'], plugin_modules['integrator_symplectic']]
+  plate_ini = meson.project_source_root() / 'configs/oscillating_plate.ini'
+
+  test('solid_plate_linear_period', python3,
+    args : [files('plate_period.py'), mpsfsi_exe, plate_ini, meson.current_build_dir() / 'plate_period'],
+    depends : solid_deps, suite : 'scene', timeout : 300)
+
+  test('solid_plate_large_amplitude', python3,
+    args : [files('plate_large.py'), mpsfsi_exe, plate_ini, meson.current_build_dir() / 'plate_large', '6', '3.0'],
+    depends : solid_deps, suite : 'scene', timeout : 300)
+
+  test('solid_spinning_body', python3,
+    args : [files('spinning_body.py'), mpsfsi_exe, meson.project_source_root() / 'configs/spinning_body.ini',
+            meson.current_build_dir() / 'spinning_body'],
+    depends : solid_deps, suite : 'scene', timeout : 120)
+
+  test('solid_bc_kinematics', python3,
+    args : [files('bc_kinematics.py'), mpsfsi_exe, files('bc_kinematics.ini'), meson.current_build_dir() / 'bc_kinematics'],
+    depends : solid_deps, suite : 'scene', timeout : 60)
+
+  foreach bad : ['no_support', 'bc_unknown_group', 'clamp_empty', 'bc_wall_group']
+    test('solid_bad_' + bad, python3,
+      args : [files('bad_input.py'), mpsfsi_exe, files(bad + '.ini'), meson.current_build_dir() / 'bad_' + bad],
+      depends : solid_deps, suite : 'scene', timeout : 30)
+  endforeach
+endif

@@ -1,0 +1,218 @@
+/* solid.elastic — analytic Jacobian d(acc)/d(x) of the elastic force.
+ *
+ * With S_i = {i} + N(i), the deformation gradient is linear in positions,
+ *   F_i = sum_{m in S_i} x_m (x) G_im,  G_im = V_m g_im (m != i), G_ii = -sum_j V_j g_ij,
+ * and the force is linear in the first Piola-Kirchhoff stresses,
+ *   f_k = sum_{i : k in S_i} P_i r_ik,  r_ik = -V_i V_k g_ik (k != i), r_ii = -V_i G_ii.
+ * Hence d f_k,a / d x_m,c = sum_i sum_bd A_i(ab,cd) G_im,d r_ik,b with the
+ * material tangent A = dP/dF of St Venant-Kirchhoff (Hooke's law, Eq. 9, on the
+ * Green-Lagrange strain). Hourglass and damping terms are not included. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "elastic.h"
+
+/* A[(2a+b)*4 + 2c+d] = dP_ab / dF_cd at particle i (after el_stress). */
+static void tangent(const el_model *m, size_t i, mps_real A[16])
+{
+    memset(A, 0, 16 * sizeof *A);
+    if (m->passive[i])
+        return;
+    const mps_real *F = &m->F[4 * i], *S = &m->S[4 * i];
+    mps_real lam = m->lam[i], mu = m->mu[i];
+    for (int c = 0; c < 2; c++)
+        for (int d = 0; d < 2; d++) {
+            mps_real dE[4], dS[4];
+            for (int p = 0; p < 2; p++)
+                for (int q = 0; q < 2; q++) /* dE = (dF^T F + F^T dF)/2 with dF = e_c (x) e_d */
+                    dE[2 * p + q] = 0.5 * ((p == d) * F[2 * c + q] + F[2 * c + p] * (q == d));
+            mps_real tr = dE[0] + dE[3];
+            for (int p = 0; p < 4; p++)
+                dS[p] = 2 * mu * dE[p] + ((p == 0 || p == 3) ? lam * tr : 0.0);
+            for (int a = 0; a < 2; a++)
+                for (int b = 0; b < 2; b++) { /* dP = dF S + F dS */
+                    mps_real v = (a == c) * S[2 * d + b] + F[2 * a] * dS[b] + F[2 * a + 1] * dS[2 + b];
+                    A[(2 * a + b) * 4 + 2 * c + d] = v;
+                }
+        }
+}
+
+static int cmp_index(const void *a, const void *b)
+{
+    mps_index x = *(const mps_index *)a, y = *(const mps_index *)b;
+    return (x > y) - (x < y);
+}
+
+/* Rows of column particle m: the union of S_i over i in S_m (two hops). */
+static mps_status build_pattern(el_model *m, mps_err *e)
+{
+    size_t ns = m->ns, cap = 0, n = 0;
+    int32_t *mark = mps_alloc((ns + 1) * sizeof *mark);
+    m->jstart = mps_alloc((ns + 1) * sizeof *m->jstart);
+    if (!mark || !m->jstart) {
+        mps_free(mark);
+        return mps_err_set(e, MPS_ERR_INTERNAL, "solid.elastic: out of memory (Jacobian pattern)");
+    }
+    for (size_t k = 0; k < ns; k++)
+        mark[k] = -1;
+    for (int pass = 0; pass < 2; pass++) { /* pass 0 counts, pass 1 fills */
+        n = 0;
+        for (size_t c = 0; c < ns; c++) {
+            m->jstart[c] = (mps_index)n;
+            size_t first = n;
+            for (mps_index p = m->start[c] - 1; p < m->start[c + 1]; p++) {
+                mps_index i = p < m->start[c] ? (mps_index)c : m->nbr[p];
+                for (mps_index q = m->start[i] - 1; q < m->start[i + 1]; q++) {
+                    mps_index k = q < m->start[i] ? i : m->nbr[q];
+                    if (mark[k] == (int32_t)c + (int32_t)pass * (int32_t)ns)
+                        continue;
+                    mark[k] = (int32_t)c + (int32_t)pass * (int32_t)ns;
+                    if (pass)
+                        m->jrows[n] = k;
+                    n++;
+                }
+            }
+            if (pass)
+                qsort(m->jrows + first, n - first, sizeof *m->jrows, cmp_index);
+        }
+        m->jstart[ns] = (mps_index)n;
+        if (!pass) {
+            cap = n;
+            m->jrows = mps_alloc((cap + 1) * sizeof *m->jrows);
+            if (!m->jrows) {
+                mps_free(mark);
+                return mps_err_set(e, MPS_ERR_INTERNAL, "solid.elastic: out of memory (Jacobian, %zu blocks)", cap);
+            }
+            for (size_t k = 0; k < ns; k++)
+                mark[k] = -1;
+        }
+    }
+    mps_free(mark);
+    return MPS_OK;
+}
+
+static mps_index find_row(const el_model *m, size_t col, mps_index k)
+{
+    const mps_index *r = m->jrows;
+    mps_index lo = m->jstart[col], hi = m->jstart[col + 1];
+    while (lo < hi) {
+        mps_index mid = lo + (hi - lo) / 2;
+        if (r[mid] < k)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* Column particle mc: contributions of every owner i in S_mc. */
+static void fill_column(const el_model *m, const mps_real *A, size_t mc, const mps_index *colptr,
+                        mps_real *val)
+{
+    for (mps_index p = m->start[mc] - 1; p < m->start[mc + 1]; p++) {
+        mps_index i = p < m->start[mc] ? (mps_index)mc : m->nbr[p];
+        mps_real G[2];
+        if (i == (mps_index)mc)
+            G[0] = m->gii[2 * mc], G[1] = m->gii[2 * mc + 1];
+        else
+            G[0] = m->vol[mc] * m->g[2 * m->rev[p]], G[1] = m->vol[mc] * m->g[2 * m->rev[p] + 1];
+        const mps_real *Ai = &A[16 * i];
+        mps_real T[4][2]; /* T[ab][c] = sum_d A(ab,cd) G_d */
+        for (int ab = 0; ab < 4; ab++)
+            for (int c = 0; c < 2; c++)
+                T[ab][c] = Ai[ab * 4 + 2 * c] * G[0] + Ai[ab * 4 + 2 * c + 1] * G[1];
+        for (mps_index q = m->start[i] - 1; q < m->start[i + 1]; q++) {
+            mps_index k = q < m->start[i] ? i : m->nbr[q];
+            mps_real r[2];
+            if (k == i)
+                r[0] = -m->vol[i] * m->gii[2 * i], r[1] = -m->vol[i] * m->gii[2 * i + 1];
+            else
+                r[0] = -m->vol[i] * m->vol[k] * m->g[2 * q], r[1] = -m->vol[i] * m->vol[k] * m->g[2 * q + 1];
+            mps_index pos = find_row(m, mc, k) - m->jstart[mc];
+            for (int c = 0; c < 2; c++)
+                for (int a = 0; a < 2; a++) {
+                    mps_real b = T[2 * a][c] * r[0] + T[2 * a + 1][c] * r[1];
+                    val[colptr[2 * mc + c] + 2 * pos + a] += b / m->mass[k];
+                }
+        }
+    }
+}
+
+mps_status el_jacobian(el_model *m, const mps_real *x, mps_index **colptr_out, mps_index **rowidx_out,
+                       mps_real **values_out, mps_err *e)
+{
+    if (!m->jstart)
+        MPS_TRY(build_pattern(m, e));
+    size_t ns = m->ns, nb = (size_t)m->jstart[ns], nnz = 4 * nb;
+    mps_index *colptr = mps_alloc((2 * ns + 1) * sizeof *colptr);
+    mps_index *rowidx = mps_alloc((nnz + 1) * sizeof *rowidx);
+    mps_real *val = mps_alloc((nnz + 1) * sizeof *val);
+    mps_real *A = mps_alloc((16 * ns + 1) * sizeof *A);
+    if (!colptr || !rowidx || !val || !A) {
+        mps_free(colptr), mps_free(rowidx), mps_free(val), mps_free(A);
+        return mps_err_set(e, MPS_ERR_INTERNAL, "solid.elastic: out of memory (Jacobian, %zu entries)", nnz);
+    }
+    for (size_t c = 0; c < ns; c++) { /* column 2c+comp holds rows 2k, 2k+1 of each k */
+        mps_index nrow = m->jstart[c + 1] - m->jstart[c];
+        colptr[2 * c] = 4 * m->jstart[c];
+        colptr[2 * c + 1] = 4 * m->jstart[c] + 2 * nrow;
+        for (int comp = 0; comp < 2; comp++)
+            for (mps_index r = 0; r < nrow; r++) {
+                rowidx[colptr[2 * c + comp] + 2 * r] = 2 * m->jrows[m->jstart[c] + r];
+                rowidx[colptr[2 * c + comp] + 2 * r + 1] = 2 * m->jrows[m->jstart[c] + r] + 1;
+            }
+    }
+    colptr[2 * ns] = (mps_index)nnz;
+    el_stress(m, x);
+#pragma omp parallel for schedule(static) if (m->ns >= EL_OMP_MIN)
+    for (size_t i = 0; i < ns; i++)
+        tangent(m, i, &A[16 * i]);
+#pragma omp parallel for schedule(dynamic, 64) if (m->ns >= EL_OMP_MIN)
+    for (size_t c = 0; c < ns; c++)
+        fill_column(m, A, c, colptr, val);
+    mps_free(A);
+    *colptr_out = colptr, *rowidx_out = rowidx, *values_out = val;
+    return MPS_OK;
+}
+
+/* Largest |eigenvalue| of d(acc)/d(x) at x by power iteration: omega_max^2 of
+ * the discrete model. Velocity Verlet / symplectic Euler are stable for
+ * h < 2 / omega_max. DOFs with mask[d] = 1 are prescribed (reset every
+ * sub-step), so only the free-free block counts: the iteration vector is kept
+ * zero on them. The start vector is fixed, so the result is reproducible. */
+mps_status el_omega2_max(el_model *m, const mps_real *x, const uint8_t *mask, int iters, mps_real *omega2,
+                         mps_err *e)
+{
+    mps_index *cp, *ri;
+    mps_real *val;
+    MPS_TRY(el_jacobian(m, x, &cp, &ri, &val, e));
+    size_t n = 2 * m->ns;
+    mps_real *u = mps_alloc((n + 1) * sizeof *u), *w = mps_alloc((n + 1) * sizeof *w);
+    if (!u || !w) {
+        mps_free(u), mps_free(w), mps_free(cp), mps_free(ri), mps_free(val);
+        return mps_err_set(e, MPS_ERR_INTERNAL, "solid.elastic: out of memory (power iteration)");
+    }
+    for (size_t k = 0; k < n; k++) /* deterministic, rough start: excites every mode */
+        u[k] = mask && mask[k] ? 0.0 : ((k * 7919u) % 101u) / 101.0 - 0.5 + ((k & 1u) ? 0.3 : -0.3);
+    mps_real lam = 0;
+    for (int it = 0; it < iters; it++) {
+        memset(w, 0, n * sizeof *w);
+        for (size_t c = 0; c < n; c++)
+            for (mps_index p = cp[c]; p < cp[c + 1]; p++)
+                w[ri[p]] += val[p] * u[c];
+        if (mask)
+            for (size_t k = 0; k < n; k++)
+                w[k] = mask[k] ? 0.0 : w[k];
+        mps_real nu2 = 0, nw2 = 0;
+        for (size_t k = 0; k < n; k++)
+            nu2 += u[k] * u[k], nw2 += w[k] * w[k];
+        lam = nu2 > 0 ? sqrt(nw2 / nu2) : 0;
+        mps_real s = nw2 > 0 ? 1.0 / sqrt(nw2) : 0;
+        for (size_t k = 0; k < n; k++)
+            u[k] = w[k] * s;
+    }
+    mps_free(u), mps_free(w), mps_free(cp), mps_free(ri), mps_free(val);
+    *omega2 = lam;
+    return MPS_OK;
+}

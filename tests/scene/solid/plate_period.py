@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Scene test: linear-regime period of the Gray et al. (2001) cantilever plate.
+
+Runs configs/oscillating_plate.ini with V_f = 0.005 (linear regime) at
+H/d0 = 8 and 10, measures the period from the zero crossings of the tip
+probe and checks it against Euler-Bernoulli theory, T = 0.2541 s
+(refdata/README.md: omega^2 = E H^2 k^4 / (12 rho (1 - nu^2))).
+
+Usage: plate_period.py MPSFSI CONFIG OUTDIR
+"""
+import csv
+import math
+import os
+import subprocess
+import sys
+
+T_THEORY = 0.2541  # s, Euler-Bernoulli, plane strain (refdata/README.md)
+T_TIMOSHENKO = 0.25647  # s, same plate with shear and rotary inertia (timoshenko_period.py, 200 elements)
+
+
+def period(probe_csv):
+    t, y = [], []
+    with open(probe_csv) as f:
+        for row in csv.DictReader(f):
+            t.append(float(row["t"]))
+            y.append(float(row["tip_y"]))
+    z = []  # zero crossings, linearly interpolated
+    for k in range(1, len(t)):
+        if (y[k - 1] > 0 >= y[k]) or (y[k - 1] < 0 <= y[k]):
+            z.append(t[k - 1] + (t[k] - t[k - 1]) * y[k - 1] / (y[k - 1] - y[k]))
+    if len(z) < 3:
+        sys.exit(f"FAIL: only {len(z)} zero crossings in {probe_csv}")
+    return 2.0 * (z[-1] - z[0]) / (len(z) - 1), max(abs(v) for v in y)
+
+
+def run(exe, cfg, out, nh):
+    spacing = 0.02 / nh
+    cmd = [exe, "run", cfg, "--out", out, "--quiet",
+           "--set", f"simulation.spacing={spacing}",
+           "--set", "simulation.end_time=0.6",
+           "--set", "simulation.threads=1",
+           "--set", "body.plate.mode_vf=0.005",
+           "--set", "output.snapshots=false"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"FAIL: {' '.join(cmd)} exited {r.returncode}\n{r.stderr}")
+    return period(os.path.join(out, "probes.csv"))
+
+
+def main():
+    exe, cfg, out = sys.argv[1:4]
+    res = {}
+    for nh in (8, 10):
+        T, amp = run(exe, cfg, os.path.join(out, f"h{nh}"), nh)
+        res[nh] = T
+        print(f"H/d0 = {nh}: period {T:.5f} s ({100 * (T / T_THEORY - 1):+.2f}% vs {T_THEORY}), "
+              f"tip amplitude {amp:.5f} m")
+    e8, e10 = res[8] - T_THEORY, res[10] - T_THEORY
+    fails = []
+    # Converging with resolution: the finer run is closer to theory.
+    if not abs(e10) < abs(e8):
+        fails.append("period does not converge towards theory from H/d0 = 8 to 10")
+    # The scheme converges at second order in d0 (docs/validation-solid.md:
+    # period series at H/d0 = 6..20), so Richardson extrapolation of the two
+    # runs estimates the converged model's period. The continuum plate is a
+    # Timoshenko beam rather than an Euler-Bernoulli one (shear and rotary
+    # inertia lengthen T by 1.0% for L/H = 10): the extrapolated period must be
+    # within 2% of Euler-Bernoulli (the task's bound) and within 1% of Timoshenko
+    # (extrapolation from coarse H/d0 = 8, 10 carries ~0.5% error: from 16 and
+    # 20 it lands within 0.03% of Timoshenko).
+    r = (10 / 8) ** 2
+    t_inf = res[10] + (res[10] - res[8]) / (r - 1)
+    print(f"Richardson-extrapolated period {t_inf:.5f} s ({100 * (t_inf / T_THEORY - 1):+.2f}% vs Euler-Bernoulli, "
+          f"{100 * (t_inf / T_TIMOSHENKO - 1):+.2f}% vs Timoshenko {T_TIMOSHENKO})")
+    if abs(t_inf / T_THEORY - 1) > 0.02:
+        fails.append(f"extrapolated period {t_inf:.5f} s more than 2% from {T_THEORY}")
+    if abs(t_inf / T_TIMOSHENKO - 1) > 0.01:
+        fails.append(f"extrapolated period {t_inf:.5f} s more than 1% from Timoshenko {T_TIMOSHENKO}")
+    # Each resolution within 5% of Euler-Bernoulli: the measured discretisation
+    # error at H/d0 = 8 is +3.5% of Timoshenko's period (nodal midpoint quadrature
+    # across the thickness, one-sided gradients at the free faces) on top of
+    # Timoshenko's +1.0%; 5% catches a regression of the stiffness.
+    for nh, T in res.items():
+        if abs(T / T_THEORY - 1) > 0.05:
+            fails.append(f"H/d0 = {nh}: period {T:.5f} s more than 5% from {T_THEORY}")
+    for f in fails:
+        print("FAIL:", f)
+    sys.exit(1 if fails else 0)
+
+
+if __name__ == "__main__":
+    main()
