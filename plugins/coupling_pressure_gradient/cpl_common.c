@@ -1,0 +1,378 @@
+/* Shared coupling machinery: see cpl_common.h. */
+#include "cpl_common.h"
+
+#include <math.h>
+#include <string.h>
+
+#define CPL_R_MIN_FRAC 1e-6 /* as the fluid: coincident pairs are skipped */
+
+static bool scene_has_role(mps_core *core, mps_role role)
+{
+    for (int b = 0; b < mps_core_body_count(core); b++)
+        if (mps_core_body_role(core, b) == role)
+            return true;
+    return false;
+}
+
+/* Does anything set the coupled scene in motion: a body force ([effect.*]), an
+ * initial velocity or velocity profile of a body, or a prescribed-velocity
+ * boundary condition? A slamming scene with entry speed 0 and no gravity would
+ * run to the end with nothing happening. */
+static bool scene_moves(mps_core *core)
+{
+    if (mps_core_sections(core, "effect.", NULL, 0) > 0)
+        return true;
+    for (int b = 0; b < mps_core_body_count(core); b++) {
+        const mps_section *s = mps_core_body_section(core, b);
+        mps_real v[2] = {0, 0};
+        mps_param_vec(s, "velocity", v, 2);
+        const char *prof = mps_param_str(s, "velocity_profile");
+        if (v[0] != 0.0 || v[1] != 0.0 || (prof && *prof))
+            return true;
+    }
+    const mps_section *bcs[256];
+    size_t n = mps_core_sections(core, "bc.", bcs, 256);
+    for (size_t k = 0; k < n && k < 256; k++) {
+        mps_real v[2] = {0, 0};
+        const char *type = mps_param_text(bcs[k], "type");
+        if (type && strcmp(type, "velocity") == 0 && mps_param_text(bcs[k], "velocity")) {
+            mps_param_vec(bcs[k], "velocity", v, 2);
+            if (v[0] != 0.0 || v[1] != 0.0)
+                return true;
+        }
+    }
+    return false;
+}
+
+/* A coupling moves the fluid load onto a structure: both must exist. */
+static mps_status check_scene(mps_core *core, const mps_section *sec, const char *who)
+{
+    mps_err *e = mps_core_err(core);
+    if (!mps_core_section(core, "solid") || !scene_has_role(core, MPS_ROLE_SOLID))
+        return mps_section_error(e, MPS_ERR_INPUT, sec, "type",
+                                 "%s needs a [solid] section and at least one [body.NAME] with role = solid "
+                                 "(the structure that receives the fluid load); this scene has %s. Add them, "
+                                 "or remove [coupling] to simulate the fluid alone",
+                                 who, mps_core_section(core, "solid") ? "no solid body" : "no [solid] section");
+    if (!mps_core_section(core, "fluid") || !scene_has_role(core, MPS_ROLE_FLUID))
+        return mps_section_error(e, MPS_ERR_INPUT, sec, "type",
+                                 "%s needs a [fluid] section and at least one [body.NAME] with role = fluid "
+                                 "(the fluid whose pressure loads the structure); this scene has %s. Add them, "
+                                 "or remove [coupling] to simulate the structure alone",
+                                 who, mps_core_section(core, "fluid") ? "no fluid body" : "no [fluid] section");
+    if (!mps_core_service_get(core, MPS_SERVICE_FLUID_OPS))
+        return mps_section_error(e, MPS_ERR_INPUT, sec, "type",
+                                 "%s needs the '%s' service, which the [fluid] plugin '%s' does not offer; "
+                                 "use [fluid] type = mps",
+                                 who, MPS_SERVICE_FLUID_OPS,
+                                 mps_param_str(mps_core_section(core, "fluid"), "type"));
+    if (!scene_moves(core))
+        return mps_section_error(e, MPS_ERR_INPUT, sec, "type",
+                                 "%s: nothing sets this scene in motion: every body starts at rest, there is no "
+                                 "[effect.NAME] (e.g. [effect.gravity]) and no [bc.NAME] with type = velocity and a "
+                                 "non-zero velocity. Give the entry speed as the velocity of a body (or of the "
+                                 "structure's driven group), or add gravity",
+                                 who);
+    return MPS_OK;
+}
+
+/* The fluid's DS constants: read from its section when it has them. */
+static void read_fluid_ds(cpl_common *g, mps_core *core)
+{
+    const mps_section *fs = mps_core_section(core, "fluid");
+    bool has = mps_param_text(fs, "ds") && mps_param_text(fs, "alpha_ds") && mps_param_text(fs, "re") &&
+               mps_param_text(fs, "kernel");
+    if (!has || !mps_param_bool(fs, "ds")) {
+        if (g->ds_reaction && !has)
+            mps_log(core, MPS_LOG_WARN, "%s: the fluid has no ds/alpha_ds/re/kernel keys: no DS reaction on the structure", g->who);
+        g->ds_reaction = false;
+        return;
+    }
+    g->kernel = mps_kernel_from_name(mps_param_str(fs, "kernel")) == MPS_KERNEL_MPS ? MPS_KERNEL_MPS
+                                                                                     : MPS_KERNEL_WENDLAND;
+    g->re_ratio = mps_param_real(fs, "re");
+    g->alpha_ds = mps_param_real(fs, "alpha_ds");
+}
+
+mps_status cpl_common_create(cpl_common *c, mps_core *core, const mps_section *sec, const char *who)
+{
+    mps_err *e = mps_core_err(core);
+    c->who = who;
+    MPS_TRY(check_scene(core, sec, who));
+    c->ops = mps_core_service_get(core, MPS_SERVICE_FLUID_OPS);
+    mps_particles *P = mps_core_particles(core);
+    mps_pview v = mps_particles_view(P);
+    c->s0 = v.role_begin[MPS_ROLE_SOLID];
+    c->ns = v.role_end[MPS_ROLE_SOLID] - c->s0;
+    c->bp_mode = mps_param_choice(sec, "boundary_pressure");
+    c->check_penetration = mps_param_bool(sec, "check_penetration");
+    c->pen_dist = mps_param_real(sec, "penetration_distance");
+    c->inside_frac = mps_param_real(sec, "inside_fraction");
+    /* fluid.ops gives re for the smallest diameter: keep the ratio, scale per particle */
+    mps_real dmin = INFINITY, dmax = 0;
+    for (size_t i = 0; i < v.n; i++)
+        if (v.role[i] != MPS_ROLE_DUMMY)
+            dmin = fmin(dmin, v.diam[i]), dmax = fmax(dmax, v.diam[i]);
+    c->re_ratio_ops = c->ops->re / dmin;
+    c->re_max = c->re_ratio_ops * dmax;
+    c->n0w = mps_kernel_n0(MPS_KERNEL_WENDLAND, c->re_ratio_ops, 1.0);
+    MPS_TRY(mps_field_register(P, MPS_FIELD_ACC_FLUID, MPS_FIELD_REAL, 2, MPS_FIELD_DEFAULT, &c->f_load, e));
+    c->f_p = mps_field_find(P, MPS_FIELD_PRESSURE);
+    if (c->f_p < 0)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "%s: the fluid registered no '%s' field", who, MPS_FIELD_PRESSURE);
+    c->load = mps_alloc((2 * c->ns + 1) * sizeof(mps_real));
+    c->pext = mps_alloc((c->ns + 1) * sizeof(mps_real));
+    c->prev = mps_alloc((2 * c->ns + 1) * sizeof(mps_real));
+    c->relax = mps_param_real(sec, "relaxation");
+    c->ds_reaction = mps_param_bool(sec, "ds_reaction");
+    read_fluid_ds(c, core);
+    c->n = v.n;
+    c->pos_k = mps_alloc((2 * c->n + 1) * sizeof(mps_real));
+    if (!c->load || !c->pext || !c->prev || !c->pos_k)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "%s: out of memory", who);
+    return MPS_OK;
+}
+
+void cpl_common_destroy(cpl_common *c)
+{
+    mps_free(c->load);
+    mps_free(c->pext);
+    mps_free(c->prev);
+    mps_free(c->pos_k);
+    c->load = c->pext = c->prev = c->pos_k = NULL;
+}
+
+/* Adami, Hu & Adams (2012), Eq. 27, without the wall's own acceleration:
+ * p_s = sum_f [p_f + rho_f acc_f . (r_s - r_f)] w_sf / sum_f w_sf over the fluid
+ * neighbours f (acc_f = the body force, gravity, that the hydrostatic part of
+ * the pressure balances). A structure particle no fluid reaches gets p = 0. */
+static mps_real extrapolated(const cpl_common *c, const mps_pview *v, const mps_nlist *nl, const mps_real *p,
+                             size_t s)
+{
+    mps_real sw = 0, swp = 0, re = c->ops->re;
+    for (mps_index k = nl->start[s]; k < nl->start[s + 1]; k++) {
+        size_t f = (size_t)nl->idx[k];
+        if (v->role[f] != MPS_ROLE_FLUID)
+            continue;
+        mps_real dx = v->pos[2 * f] - v->pos[2 * s], dy = v->pos[2 * f + 1] - v->pos[2 * s + 1];
+        mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, sqrt(dx * dx + dy * dy), re);
+        sw += w;
+        swp += w * (p[f] - cpl_rho(v, f) * (v->acc[2 * f] * dx + v->acc[2 * f + 1] * dy)); /* r_s - r_f = -(dx, dy) */
+    }
+    return sw > 0 ? swp / sw : 0.0;
+}
+
+mps_status cpl_extrapolate_pressure(cpl_common *c, mps_core *core)
+{
+    if (c->bp_mode == 1)
+        return MPS_OK;
+    mps_particles *P = mps_core_particles(core);
+    mps_pview v = mps_particles_view(P);
+    const mps_nlist *nl = mps_core_nlist(core);
+    mps_real *p = mps_field_real(P, c->f_p);
+    /* values first, then the update: each uses fluid pressures only */
+    for (size_t k = 0; k < c->ns; k++)
+        c->pext[k] = extrapolated(c, &v, nl, p, c->s0 + k);
+    for (size_t k = 0; k < c->ns; k++)
+        p[c->s0 + k] = c->bp_mode == 2 ? fmax(p[c->s0 + k], c->pext[k]) : c->pext[k];
+    return MPS_OK;
+}
+
+mps_status cpl_keep_positions(cpl_common *c, mps_core *core)
+{
+    memcpy(c->pos_k, mps_particles_view(mps_core_particles(core)).pos, 2 * c->n * sizeof(mps_real));
+    return MPS_OK;
+}
+
+/* Velocity increment the fluid's DS gives fluid particle i from structure
+ * particle j (fmps_ds_dvel's pair term before the division by sum w), or 0. */
+static bool ds_pair(const cpl_common *g, const mps_pview *v, size_t i, size_t j, mps_real dt, mps_real f[2])
+{
+    mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+    mps_real dij = 0.5 * (v->diam[i] + v->diam[j]), re = g->re_ratio * dij, r = sqrt(dx * dx + dy * dy);
+    mps_real dsr = g->alpha_ds * dij;
+    if (r >= dsr || r >= re)
+        return false;
+    mps_real ex = g->pos_k[2 * j] - g->pos_k[2 * i], ey = g->pos_k[2 * j + 1] - g->pos_k[2 * i + 1];
+    mps_real el = sqrt(ex * ex + ey * ey);
+    if (el < CPL_R_MIN_FRAC * re)
+        ex = dx, ey = dy, el = r;
+    if (el < CPL_R_MIN_FRAC * re)
+        return false;
+    ex /= el, ey /= el;
+    mps_real par = dx * ex + dy * ey, perp2 = fmax(0.0, r * r - par * par);
+    mps_real gap = sqrt(fmax(0.0, dsr * dsr - perp2)) - fabs(par);
+    if (gap <= 0.0)
+        return false;
+    mps_real ri = cpl_rho(v, i), rj = cpl_rho(v, j), share = rj / (ri + rj); /* Eq. 7: rho_j/(rho_i+rho_j) */
+    mps_real w = mps_kernel_w(g->kernel, fmax(r, CPL_R_MIN_FRAC * re), re);
+    mps_real a = share * gap / dt * w, sgn = par >= 0 ? 1.0 : -1.0;
+    f[0] = -a * sgn * ex;
+    f[1] = -a * sgn * ey;
+    return true;
+}
+
+/* Sum of weights over the whole support of fluid particle i: A_DS's V_i = 1/sum w. */
+static mps_real ds_weight_sum(const cpl_common *g, const mps_pview *v, const mps_nlist *nl, size_t i)
+{
+    mps_real sw = 0;
+    for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
+        size_t j = (size_t)nl->idx[k];
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real re = g->re_ratio * 0.5 * (v->diam[i] + v->diam[j]), r = sqrt(dx * dx + dy * dy);
+        if (r < re)
+            sw += mps_kernel_w(g->kernel, fmax(r, CPL_R_MIN_FRAC * re), re);
+    }
+    return sw;
+}
+
+/* Reaction of the DS push: structure particle j loses the momentum m_i du_ij
+ * that fluid particle i gains in this step, i.e. acc_j -= m_i du_ij / (m_j dt).
+ * Serial over fluid particles in store order: the sums do not depend on the
+ * thread count. */
+void cpl_ds_reaction(cpl_common *g, const mps_pview *v, const mps_nlist *nl, mps_real dt)
+{
+    if (!g->ds_reaction)
+        return;
+    for (size_t i = v->role_begin[MPS_ROLE_FLUID]; i < v->role_end[MPS_ROLE_FLUID]; i++) {
+        mps_real sw = -1.0;
+        for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
+            size_t j = (size_t)nl->idx[k];
+            mps_real f[2];
+            if (v->role[j] != MPS_ROLE_SOLID || !ds_pair(g, v, i, j, dt, f))
+                continue;
+            if (sw < 0)
+                sw = ds_weight_sum(g, v, nl, i);
+            mps_real s = v->mass[i] / (v->mass[j] * dt * sw);
+            g->load[2 * (j - g->s0)] -= s * f[0];
+            g->load[2 * (j - g->s0) + 1] -= s * f[1];
+        }
+    }
+}
+
+mps_status cpl_write_load(cpl_common *c, mps_core *core)
+{
+    mps_particles *P = mps_core_particles(core);
+    mps_pview v = mps_particles_view(P);
+    mps_real *a = mps_field_real(P, c->f_load);
+    if (c->relax < 1.0 && c->have_prev) /* under-relaxed load (a first-order filter in time) */
+        for (size_t k = 0; k < 2 * c->ns; k++)
+            c->load[k] = c->relax * c->load[k] + (1.0 - c->relax) * c->prev[k];
+    memcpy(c->prev, c->load, 2 * c->ns * sizeof(mps_real));
+    c->have_prev = true;
+    memset(a, 0, 2 * v.n * sizeof(mps_real));
+    memcpy(a + 2 * c->s0, c->load, 2 * c->ns * sizeof(mps_real));
+    mps_real fx = 0, fy = 0; /* serial sum: the same whatever the thread count */
+    for (size_t k = 0; k < c->ns; k++) {
+        fx += v.mass[c->s0 + k] * c->load[2 * k];
+        fy += v.mass[c->s0 + k] * c->load[2 * k + 1];
+    }
+    mps_core_report(core, "coupling_Fx", fx);
+    mps_core_report(core, "coupling_Fy", fy);
+    return MPS_OK;
+}
+
+/* Solid particles binned in square cells of size re over their bounding box,
+ * rebuilt at POST_STEP: the core's list is from the start of the step and
+ * misses a structure that moved far within it. */
+typedef struct cpl_grid {
+    mps_real lo[2], h;
+    long nx, ny;
+    mps_index *head, *next; /* head[cell], next[k]: solid k, -1 ends */
+} cpl_grid;
+
+static mps_status grid_build(cpl_grid *g, const cpl_common *c, const mps_pview *v, mps_err *e)
+{
+    mps_real hi[2] = {-INFINITY, -INFINITY};
+    g->lo[0] = g->lo[1] = INFINITY;
+    g->h = c->re_max;
+    for (size_t k = 0; k < c->ns; k++)
+        for (int d = 0; d < 2; d++) {
+            g->lo[d] = fmin(g->lo[d], v->pos[2 * (c->s0 + k) + d]);
+            hi[d] = fmax(hi[d], v->pos[2 * (c->s0 + k) + d]);
+        }
+    g->nx = (long)((hi[0] - g->lo[0]) / g->h) + 1;
+    g->ny = (long)((hi[1] - g->lo[1]) / g->h) + 1;
+    g->head = mps_alloc((size_t)(g->nx * g->ny) * sizeof(mps_index));
+    g->next = mps_alloc((c->ns + 1) * sizeof(mps_index));
+    if (!g->head || !g->next)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "%s: out of memory (penetration check)", c->who);
+    for (long q = 0; q < g->nx * g->ny; q++)
+        g->head[q] = -1;
+    for (size_t k = c->ns; k-- > 0;) { /* reverse insertion: cells list solids in store order */
+        long cx = (long)((v->pos[2 * (c->s0 + k)] - g->lo[0]) / g->h);
+        long cy = (long)((v->pos[2 * (c->s0 + k) + 1] - g->lo[1]) / g->h);
+        g->next[k] = g->head[cy * g->nx + cx];
+        g->head[cy * g->nx + cx] = (mps_index)k;
+    }
+    return MPS_OK;
+}
+
+static void grid_free(cpl_grid *g)
+{
+    mps_free(g->head);
+    mps_free(g->next);
+}
+
+/* Distance test (a fluid particle has entered a solid particle's core) and
+ * neighbourhood test (the structure's share of its kernel weights, against
+ * the weight of a full lattice, n0: a particle surrounded by structure). */
+static mps_status check_one(const cpl_common *c, mps_core *core, const mps_pview *v, const cpl_grid *g, size_t i)
+{
+    mps_real re = c->re_ratio_ops * v->diam[i], ws = 0;
+    long cx = (long)floor((v->pos[2 * i] - g->lo[0]) / g->h), cy = (long)floor((v->pos[2 * i + 1] - g->lo[1]) / g->h);
+    for (long y = cy - 1; y <= cy + 1; y++)
+        for (long x = cx - 1; x <= cx + 1; x++) {
+            if (x < 0 || y < 0 || x >= g->nx || y >= g->ny)
+                continue;
+            for (mps_index k = g->head[y * g->nx + x]; k >= 0; k = g->next[k]) {
+                size_t j = c->s0 + (size_t)k;
+                mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+                mps_real r = sqrt(dx * dx + dy * dy), dij = 0.5 * (v->diam[i] + v->diam[j]);
+                /* weight per lattice site of i's size: finer structure particles count by volume */
+                ws += mps_kernel_w(MPS_KERNEL_WENDLAND, r, re) * (v->diam[j] * v->diam[j]) / (v->diam[i] * v->diam[i]);
+                if (r < c->pen_dist * dij)
+                    return mps_core_fail_particle(
+                        core, (mps_index)i,
+                        "fluid particle is inside structure body '%s': %.3g m from solid particle id %d, less than "
+                        "[coupling] penetration_distance = %g of their mean diameter. The structure moved through the "
+                        "fluid faster than the pressure could push it away: lower [fluid] courant or [simulation] dt_max",
+                        mps_core_body_name(core, v->body[j]), r, (int)v->id[j], c->pen_dist);
+            }
+        }
+    if (ws > c->inside_frac * c->n0w)
+        return mps_core_fail_particle(core, (mps_index)i,
+                                      "fluid particle is inside the structure: the structure's particles give %.0f%% "
+                                      "of a full lattice's kernel weight around it (more than [coupling] "
+                                      "inside_fraction = %g). Lower [fluid] courant or [simulation] dt_max",
+                                      100.0 * ws / c->n0w, c->inside_frac);
+    return MPS_OK;
+}
+
+mps_status cpl_check_penetration(cpl_common *c, mps_core *core)
+{
+    if (!c->check_penetration || c->ns == 0)
+        return MPS_OK;
+    mps_pview v = mps_particles_view(mps_core_particles(core));
+    cpl_grid g = {0};
+    mps_status st = grid_build(&g, c, &v, mps_core_err(core));
+    for (size_t i = v.role_begin[MPS_ROLE_FLUID]; st == MPS_OK && i < v.role_end[MPS_ROLE_FLUID]; i++)
+        st = check_one(c, core, &v, &g, i);
+    grid_free(&g);
+    return st;
+}
+
+mps_status cpl_save(cpl_common *c, mps_blob *b)
+{
+    uint8_t have = c->have_prev;
+    MPS_TRY(mps_blob_put(b, "coupling.have_prev", &have, sizeof have));
+    return mps_blob_put(b, "coupling.prev", c->prev, 2 * c->ns * sizeof(mps_real));
+}
+
+mps_status cpl_load(cpl_common *c, mps_blob *b)
+{
+    uint8_t have = 0;
+    MPS_TRY(mps_blob_get(b, "coupling.have_prev", &have, sizeof have));
+    c->have_prev = have != 0;
+    return mps_blob_get(b, "coupling.prev", c->prev, 2 * c->ns * sizeof(mps_real));
+}

@@ -1,0 +1,89 @@
+/* Shared by the two coupling plugins (coupling.pressure_gradient and
+ * coupling.pressure_integration): scene checks, the acc_fluid field, the
+ * interpenetration diagnosis and the schema keys that control it.
+ *
+ * Both plugins compute a load per solid particle as an ACCELERATION
+ * (F_{F to S} of Eq. 8) into a private buffer while the pressure of this step
+ * is known, and copy it into acc_fluid at the COUPLE stage, where the solid
+ * integrators pick it up and hold it constant over their sub-steps. */
+#ifndef CPL_COMMON_H
+#define CPL_COMMON_H
+
+#include "mpsfsi/mpsfsi.h"
+
+/* Schema entries every coupling plugin offers (spliced into each schema). */
+#define CPL_COMMON_PARAMS                                                                                         \
+    {"ds_reaction", MPS_PARAM_BOOL, "true", 0, 0, MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX, NULL, 0, NULL,             \
+     "Give the structure the reaction of the fluid's DS repulsion (Eq. 7) from structure particles, so that "    \
+     "fluid and structure exchange equal and opposite momentum. Needs [fluid] ds = true to have any effect."},   \
+    {"relaxation", MPS_PARAM_REAL, "1", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",                                      \
+     "Load written at COUPLE = relaxation * this step's load + (1 - relaxation) * the previous one (1: no "        \
+     "filter). Below 1 it damps step-to-step pressure noise at a lag of about dt (1 - relaxation)/relaxation."},   \
+    {"boundary_pressure", MPS_PARAM_CHOICE, "extrapolated", 0, 0, 0, "extrapolated|ppe|max", 0, NULL,                     \
+     "Pressure of structure particles that the fluid's correction sees: 'ppe' keeps the PPE's value; "           \
+     "'extrapolated' replaces it by the fluid's pressure carried to the particle hydrostatically (Adami et al. "  \
+     "2012), 0 where no fluid is within reach; 'max' takes the larger of the two, so that a dry face behind a "   \
+     "thin structure cannot pull the wetted side's pressure down (docs/theory-coupling.md). The load on the "     \
+     "structure always uses the PPE's pressure."},                                                                \
+    {"check_penetration", MPS_PARAM_BOOL, "true", 0, 0, MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX, NULL, 0, NULL,       \
+     "Stop the run (exit 1, last good state saved) when a fluid particle is found inside the structure."},       \
+    {"penetration_distance", MPS_PARAM_REAL, "0.5", 0.05, 1.0, 0, NULL, 0, "",                                   \
+     "A fluid particle closer to a solid particle than this fraction of their mean diameter is inside the "      \
+     "structure (the fluid's DS keeps pairs at >= alpha_ds, 0.8 by default)."},                                  \
+    {"inside_fraction", MPS_PARAM_REAL, "0.8", 0.5, 1.0, MPS_PARAM_MAX_OPEN, NULL, 0, "",                        \
+     "A fluid particle around which the structure's particles give more than this share of a full lattice's "   \
+     "kernel weight is inside the structure (next to a flat wetted face: about 0.3)."}
+
+typedef struct cpl_common {
+    const mps_fluid_ops *ops;
+    mps_field f_load;       /* acc_fluid */
+    mps_field f_p;          /* pressure */
+    size_t s0, ns;          /* solid block */
+    mps_real *load;         /* [2 ns] acceleration computed this step */
+    mps_real *pext;         /* [ns] extrapolated boundary pressure (scratch) */
+    mps_real *prev;         /* [2 ns] load written at the previous COUPLE (relaxation) */
+    mps_real relax;
+    bool have_prev;
+    bool ds_reaction;       /* rebuild the DS reaction (needs the fluid's ds keys) */
+    mps_kernel kernel;      /* the fluid's kernel, re ratio and alpha_ds (DS reaction) */
+    mps_real re_ratio, alpha_ds;
+    mps_real *pos_k;        /* [2n] positions at the start of the step (PREDICT) */
+    size_t n;
+    int bp_mode;            /* boundary_pressure: 0 extrapolated, 1 ppe, 2 max */
+    bool check_penetration;
+    mps_real pen_dist, inside_frac;
+    mps_real n0w;           /* Wendland n0 of a full lattice (centre excluded) at re_ratio_ops */
+    mps_real re_ratio_ops, re_max; /* fluid.ops re over the smallest diameter; largest support */
+    const char *who;        /* "coupling.pressure_gradient" */
+} cpl_common;
+
+/* Validate the scene (a fluid with the fluid.ops service and a structure),
+ * register acc_fluid, allocate the load buffer. Bad input: MPS_ERR_INPUT
+ * through mps_section_error on the [coupling] section. */
+mps_status cpl_common_create(cpl_common *c, mps_core *core, const mps_section *sec, const char *who);
+void cpl_common_destroy(cpl_common *c);
+
+/* PREDICT (before the fluid moves): keep r^k for the DS reaction. */
+mps_status cpl_keep_positions(cpl_common *c, mps_core *core);
+/* Add the reaction of the fluid's DS push (Eq. 7) to the load. */
+void cpl_ds_reaction(cpl_common *c, const mps_pview *v, const mps_nlist *nl, mps_real dt);
+
+/* PRESSURE stage, after the solve: boundary_pressure = extrapolated. */
+mps_status cpl_extrapolate_pressure(cpl_common *c, mps_core *core);
+
+/* COUPLE stage: acc_fluid = load on solid particles, 0 elsewhere; reports the
+ * total force per unit width (coupling_Fx, coupling_Fy) of this step. */
+mps_status cpl_write_load(cpl_common *c, mps_core *core);
+
+/* POST_STEP: a fluid particle inside or through the structure stops the run
+ * with mps_core_fail_particle (exit 1). */
+mps_status cpl_check_penetration(cpl_common *c, mps_core *core);
+
+/* Checkpoint state beyond fields: the previous load (relaxation). */
+mps_status cpl_save(cpl_common *c, mps_blob *b);
+mps_status cpl_load(cpl_common *c, mps_blob *b);
+
+/* Density of particle i (mass per unit width / d^2). */
+static inline mps_real cpl_rho(const mps_pview *v, size_t i) { return v->mass[i] / (v->diam[i] * v->diam[i]); }
+
+#endif

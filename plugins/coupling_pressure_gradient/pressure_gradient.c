@@ -1,0 +1,159 @@
+/* coupling.pressure_gradient — the paper's fluid-structure coupling (section 2.3).
+ *
+ * Structure particles are a moving boundary of the fluid: the fluid plugin
+ * puts them in the PPE (their positions in n*, their velocities in the HS
+ * source). Once p^{k+1} is known, the load on each structure particle is the
+ * acceleration due to the pressure gradient, F_{F to S} of Eq. 8, computed
+ * with the fluid's own gradient operator (Eq. 5-6, GC) through fluid.ops:
+ *
+ *     acc_fluid_i = -(V_i / m_i) <grad p>_i = -<grad p>_i / rho_S,i ,  V_i = d_i^2.
+ *
+ * The STRUCTURE's density scales it: a fluid particle of volume V loses the
+ * force V <grad p>; the same force on a structure particle of the same volume
+ * has to move mass rho_S V (docs/theory-coupling.md derives why summing
+ * -V_i <grad p>_i over the structure gives the surface integral of the
+ * pressure, i.e. Eq. 12's equal and opposite traction).
+ *
+ * Structure particles the fluid flagged free_surface (dry faces, Dirichlet
+ * p = 0 at their centres) count with half their volume: the p = 0 line runs
+ * through them, and with the full volume the load of a plate N particles thick
+ * is N/(N - 1/2) times the wetted pressure times its length.
+ *
+ * Shared with pressure_integration (cpl_common.c): the DS reaction (Eq. 7's
+ * push on fluid particles near the structure, which fluid.ops does not offer,
+ * handed back to the structure), the boundary pressure the fluid's correction
+ * sees, the relaxation filter and the interpenetration check.
+ *
+ * Stages: PREDICT (-10) keeps r^k; CORRECT (-10, before the fluid moves its
+ * particles) evaluates the load at r* with the PPE's p^{k+1}, the positions at
+ * which the fluid's own correction uses the same pressure; CORRECT (-5) sets
+ * the boundary pressure; COUPLE writes acc_fluid; POST_STEP checks
+ * interpenetration. */
+#include <math.h>
+#include <string.h>
+
+#include "cpl_common.h"
+
+
+typedef struct cpg {
+    cpl_common cm;
+} cpg;
+
+static const mps_param cpg_params[] = {
+    CPL_COMMON_PARAMS,
+    {0}};
+
+static const mps_field_decl cpg_fields[] = {
+    {MPS_FIELD_ACC_FLUID, MPS_FIELD_REAL, 2, MPS_CREATE | MPS_WRITE,
+     "fluid load on structure particles as an acceleration [m/s^2] (F_{F to S} of Eq. 8)"},
+    {MPS_FIELD_PRESSURE, MPS_FIELD_REAL, 1, MPS_READ, "p^{k+1} of the PPE (through fluid.ops)"},
+    {"pos", MPS_FIELD_REAL, 2, MPS_READ, "r^k (DS reaction) and r* (load)"},
+    {0}};
+
+static void cpg_destroy(void *ctx)
+{
+    cpg *g = ctx;
+    if (!g)
+        return;
+    cpl_common_destroy(&g->cm);
+    mps_free(g);
+}
+
+static mps_status cpg_create(mps_core *core, const mps_section *sec, void **out)
+{
+    cpg *g = mps_alloc(sizeof *g);
+    if (!g)
+        return mps_err_set(mps_core_err(core), MPS_ERR_INTERNAL, "coupling.pressure_gradient: out of memory");
+    mps_status st = cpl_common_create(&g->cm, core, sec, "[coupling] type = pressure_gradient");
+    if (st != MPS_OK) {
+        cpg_destroy(g);
+        return st;
+    }
+    mps_log(core, MPS_LOG_INFO, "coupling.pressure_gradient: %zu structure particles, DS reaction %s", g->cm.ns,
+            g->cm.ds_reaction ? "on" : "off");
+    *out = g;
+    return MPS_OK;
+}
+
+static mps_status cpg_keep_pos(void *ctx, mps_core *core) { return cpl_keep_positions(&((cpg *)ctx)->cm, core); }
+
+/* -<grad p>_i / rho_S,i on every structure particle (Eq. 8's F_{F to S}), with
+ * the PPE's pressure. The whole structure takes part: the sum of -V <grad p>
+ * over it is the surface integral of p only if the interior, where p falls to
+ * 0 at dry faces, counts too. */
+static mps_status pressure_load(cpg *g, mps_core *core, const mps_pview *v)
+{
+    const mps_fluid_ops *ops = g->cm.ops;
+    mps_particles *P = mps_core_particles(core);
+    mps_field ffs = mps_field_find(P, MPS_FIELD_FREE_SURFACE);
+    const int32_t *fs = ffs >= 0 ? mps_field_int(P, ffs) : NULL;
+    for (size_t k = 0; k < g->cm.ns; k++) {
+        size_t i = g->cm.s0 + k;
+        mps_real grad[2] = {0, 0};
+        MPS_TRY(ops->pressure_gradient(ops->ctx, core, (mps_index)i, grad));
+        /* p = 0 holds at the centres of Dirichlet (dry-face) particles: half of
+         * their volume lies in the pressurised region (docs/theory-coupling.md). */
+        mps_real share = fs && fs[i] ? 0.5 : 1.0;
+        mps_real rho_s = cpl_rho(v, i);
+        g->cm.load[2 * k] = -share * grad[0] / rho_s;
+        g->cm.load[2 * k + 1] = -share * grad[1] / rho_s;
+    }
+    return MPS_OK;
+}
+
+static mps_status cpg_compute(void *ctx, mps_core *core)
+{
+    cpg *g = ctx;
+    mps_pview v = mps_particles_view(mps_core_particles(core));
+    MPS_TRY(pressure_load(g, core, &v));
+    cpl_ds_reaction(&g->cm, &v, mps_core_nlist(core), mps_core_dt(core));
+    return MPS_OK;
+}
+
+static mps_status cpg_extrapolate(void *ctx, mps_core *core)
+{
+    return cpl_extrapolate_pressure(&((cpg *)ctx)->cm, core);
+}
+
+static mps_status cpg_couple(void *ctx, mps_core *core) { return cpl_write_load(&((cpg *)ctx)->cm, core); }
+
+static mps_status cpg_check(void *ctx, mps_core *core) { return cpl_check_penetration(&((cpg *)ctx)->cm, core); }
+
+static mps_status cpg_save(void *ctx, mps_core *core, mps_blob *b)
+{
+    (void)core;
+    return cpl_save(&((cpg *)ctx)->cm, b);
+}
+
+static mps_status cpg_load(void *ctx, mps_core *core, mps_blob *b)
+{
+    (void)core;
+    return cpl_load(&((cpg *)ctx)->cm, b);
+}
+
+static const mps_hook cpg_hooks[] = {
+    {MPS_STAGE_PREDICT, -10, cpg_keep_pos, "coupling_keep_pos"},
+    {MPS_STAGE_CORRECT, -5, cpg_extrapolate, "coupling_boundary_pressure"},
+    {MPS_STAGE_CORRECT, -10, cpg_compute, "coupling_load"},
+    {MPS_STAGE_COUPLE, 0, cpg_couple, "coupling_write"},
+    {MPS_STAGE_POST_STEP, -5, cpg_check, "coupling_penetration"},
+    {0}};
+
+static const mps_plugin_desc cpg_desc = {
+    MPS_PLUGIN_HEADER,
+    .kind = "coupling",
+    .name = "pressure_gradient",
+    .version = "0.1.0",
+    .license = "MIT",
+    .summary = "Paper's coupling (section 2.3): structure particles are a moving boundary of the PPE; the load is "
+               "-<grad p>/rho_S with the fluid's GC gradient, plus the DS reaction.",
+    .params = cpg_params,
+    .fields = cpg_fields,
+    .hooks = cpg_hooks,
+    .create = cpg_create,
+    .destroy = cpg_destroy,
+    .save = cpg_save,
+    .load = cpg_load,
+};
+
+MPS_PLUGIN_DEFINE(coupling_pressure_gradient, cpg_desc)

@@ -1,0 +1,123 @@
+/* fluid.mps — internal interface of the projection MPS fluid plugin.
+ *
+ * The numerics (fmps_ops.c, fmps_ppe.c) work on plain arrays described by an
+ * fmps_view, so that unit tests can drive them without a running core; the
+ * plugin glue (fmps_plugin.c) fills the view from the core's fields. */
+#ifndef FMPS_H
+#define FMPS_H
+
+#include <stdbool.h>
+
+#include "mpsfsi/kernels.h"
+#include "mpsfsi/neighbours.h"
+#include "mpsfsi/particles.h"
+#include "mpsfsi/types.h"
+
+/* Loops over fewer items run serially: a parallel region costs more than it
+ * saves on small problems, and idle OpenMP threads spin on a loaded machine. */
+#define FMPS_PAR_MIN 4096
+
+enum fmps_source { FMPS_SOURCE_STANDARD = 0, FMPS_SOURCE_HS = 1 };
+enum fmps_laplacian { FMPS_LAP_STANDARD = 0, FMPS_LAP_HL = 1 };
+enum fmps_gradient { FMPS_GRAD_STANDARD = 0, FMPS_GRAD_GC = 1 };
+enum fmps_solver { FMPS_SOLVER_CHOLMOD = 0, FMPS_SOLVER_PCG = 1 };
+enum fmps_precond { FMPS_PRECOND_IC0 = 0, FMPS_PRECOND_SGS = 1 };
+
+/* Scheme switches and constants, resolved once from the [fluid] section. */
+typedef struct fmps_opts {
+    mps_kernel kernel;
+    mps_real re_ratio;      /* influence radius / particle diameter */
+    int source, laplacian, gradient, solver;
+    bool ecs, ds, clamp_negative;
+    mps_real source_relax;  /* gamma of the standard (number-density) source */
+    mps_real alpha_ds;      /* Eq. 7: active range d_ij = alpha_ds (d_i + d_j)/2 */
+    mps_real nu;            /* kinematic viscosity [m^2/s] */
+    mps_real rho;           /* fluid density of the PPE [kg/m^3] */
+    mps_real beta_fs;       /* free surface: n* < beta n0 */
+    mps_real fs_count_ratio;/* free surface: neighbour count < ratio * N0 */
+    mps_real sound_speed;   /* artificial compressibility of the PPE, 0 = off */
+    mps_real courant, visc_number; /* time-step limits */
+    mps_real pcg_tol;
+    long pcg_maxiter;
+    int pcg_precond;        /* enum fmps_precond */
+    /* Lattice constants for a unit diameter (scale with d_ij^-2 where noted). */
+    mps_real n0;            /* number density of the perfect lattice */
+    mps_real n0_count;      /* neighbour count of the perfect lattice */
+    mps_real n0_div;        /* -sum r w'(r) / D on the lattice: normalises Dn/Dt into -div u */
+    mps_real lap_k1;        /* PPE Laplacian normalisation * d^2 (2 D / sum r^2 h), scheme in force */
+    mps_real lap_std_k1;    /* standard MPS Laplacian normalisation * d^2 (viscosity): 2D/(lambda0 n0) */
+} fmps_opts;
+
+/* Particle arrays the numerics touch (all length n, pos/vel interleaved). */
+typedef struct fmps_view {
+    size_t n;
+    mps_real *pos, *vel;
+    const mps_real *acc, *diam, *mass;
+    const int32_t *role;
+    const mps_nlist *nl;
+} fmps_view;
+
+/* ---- kernel helpers (fmps_ops.c) ------------------------------------------ */
+mps_status fmps_opts_lattice(fmps_opts *o, mps_err *e); /* fills n0, n0_count, lap_k1 */
+static inline mps_real fmps_dij(const fmps_view *v, size_t i, size_t j)
+{
+    return 0.5 * (v->diam[i] + v->diam[j]); /* d_ij of Eq. 7, the pair's diameter */
+}
+static inline bool fmps_carries_pressure(int32_t role)
+{
+    return role == MPS_ROLE_FLUID || role == MPS_ROLE_WALL || role == MPS_ROLE_SOLID;
+}
+
+/* ---- operators (fmps_ops.c) --------------------------------------------- */
+/* Number density n_i and neighbour count (inside the support) at the view's positions
+ * (0 for dummy particles, which only complete the sums of others). */
+void fmps_number_density(const fmps_opts *o, const fmps_view *v, mps_real *nd, mps_real *count);
+/* Dn/Dt_i = sum_j w'(r_ij) (r_ij . u_ij)/|r_ij| (Khayyer & Gotoh 2009). */
+void fmps_dndt(const fmps_opts *o, const fmps_view *v, mps_real *dndt);
+/* Explicit viscosity + acc: u* = u + dt (nu lap u + acc) for fluid particles. */
+void fmps_predict_velocity(const fmps_opts *o, const fmps_view *v, mps_real dt, mps_real *scratch2);
+/* <grad p>_i (Eq. 5-6 with GC, or standard MPS with p_hat), without A_DS. */
+void fmps_grad_p(const fmps_opts *o, const fmps_view *v, const mps_real *p, size_t i, mps_real g[2]);
+/* DS (Eq. 7): velocity increment of particle i from the pairs closer than d_ij.
+ * pos_k: positions at the start of the step (for the parallel/normal split). */
+void fmps_ds_dvel(const fmps_opts *o, const fmps_view *v, const mps_real *pos_k, mps_real dt,
+                  size_t i, mps_real du[2]);
+/* Laplacian pair coefficient (without the 1/d_ij^2 normalisation) for r. */
+mps_real fmps_lap_weight(const fmps_opts *o, mps_real r, mps_real re);
+
+/* ---- pressure Poisson equation (fmps_ppe.c) ------------------------------- */
+typedef struct fmps_ppe fmps_ppe;
+mps_status fmps_ppe_create(fmps_ppe **out, const fmps_opts *o, mps_err *e);
+void fmps_ppe_destroy(fmps_ppe **p);
+
+/* Inputs of one PPE solve. */
+typedef struct fmps_ppe_in {
+    mps_real dt;
+    const mps_real *nd;      /* n* at the PPE positions */
+    const mps_real *count;   /* neighbour count */
+    const mps_real *dndt;    /* (Dn/Dt)* (HS), may be NULL for the standard source */
+    const mps_real *nd_k;    /* n^k (ECS) */
+    const mps_real *dndt_k;  /* (Dn/Dt)^k (ECS) */
+    const mps_real *p_prev;  /* p^k (compressibility term) */
+} fmps_ppe_in;
+
+/* Solve statistics. */
+typedef struct fmps_ppe_stats {
+    size_t unknowns, nnz, dirichlet, isolated;
+    long iterations;
+    double residual; /* ||A p - b|| / ||b|| */
+    bool reused_symbolic;
+} fmps_ppe_stats;
+
+/* Flag free-surface particles, assemble A p = b (CSC, symmetric). fs[n] receives 1
+ * for Dirichlet particles. */
+mps_status fmps_ppe_assemble(fmps_ppe *s, const fmps_view *v, const fmps_ppe_in *in, int32_t *fs,
+                             mps_err *e);
+/* Solve and scatter into p[n] (warm start from p for PCG); p = 0 on Dirichlet particles. */
+mps_status fmps_ppe_solve(fmps_ppe *s, const fmps_view *v, mps_real *p, fmps_ppe_stats *st,
+                          mps_err *e);
+
+/* Deterministic dot product (fixed chunks, independent of the thread count). */
+double fmps_dot(const double *a, const double *b, size_t n);
+
+#endif

@@ -1,0 +1,299 @@
+/* fluid.mps — MPS operators: number density, Dn/Dt, viscosity, pressure
+ * gradient (standard / GC, Eq. 5-6) and dynamic stabilisation (DS, Eq. 7).
+ *
+ * Every pair quantity uses the pair diameter d_ij = (d_i + d_j)/2 and the pair
+ * support re_ij = re_ratio d_ij, so that particles of different sizes
+ * (multi-resolution) meet with one symmetric weight. Loops write only their
+ * own particle's entries: the results do not depend on the thread count. */
+#include <math.h>
+
+#include "fmps.h"
+
+#define FMPS_DIM 2.0
+/* Pairs closer than this fraction of d_ij are treated as coincident and
+ * skipped in operators that divide by r (the DS scheme separates them). */
+#define FMPS_R_MIN_FRAC 1e-6
+
+static mps_real pair_re(const fmps_opts *o, mps_real dij) { return o->re_ratio * dij; }
+
+/* The PPE Laplacian's radial profile h(r), dimensionless.
+ * Standard MPS: h = w. HL (Khayyer & Gotoh 2010): h = -(1/q) dw/dq, q = r/re,
+ * i.e. the Laplacian built from the kernel's derivative. For the classic MPS
+ * weight it is (re/r)^3, exactly KG2010's 2D HL shape re/r^3; for the Wendland
+ * kernel it is 20 (1-q)^3: positive, largest for close pairs (so a clumping pair
+ * raises its own pressure), which keeps the PPE matrix an M-matrix. (The
+ * alternatives w'' +- w'/r are negative or vanish for close pairs with a smooth
+ * kernel and made the hydrostatic tank unstable.) The constant in front is fixed
+ * on the lattice (lap_k1) so that lap(r^2) = 2 D exactly. */
+static mps_real hl_profile(mps_kernel k, mps_real r, mps_real re)
+{
+    if (r >= re)
+        return 0.0;
+    mps_real q = r / re;
+    if (k == MPS_KERNEL_MPS)
+        return 1.0 / (q * q * q);
+    mps_real a = 1.0 - q;
+    return 20.0 * a * a * a;
+}
+
+mps_real fmps_lap_weight(const fmps_opts *o, mps_real r, mps_real re)
+{
+    if (o->laplacian == FMPS_LAP_HL)
+        return hl_profile(o->kernel, r, re);
+    return mps_kernel_w(o->kernel, r, re);
+}
+
+mps_status fmps_opts_lattice(fmps_opts *o, mps_err *e)
+{
+    mps_real re = o->re_ratio; /* unit diameter */
+    int m = (int)ceil(re) + 1;
+    mps_real sw = 0, swr2 = 0, shr2 = 0, cnt = 0, sdwr = 0;
+    for (int a = -m; a <= m; a++)
+        for (int b = -m; b <= m; b++) {
+            if (a == 0 && b == 0)
+                continue;
+            mps_real r = sqrt((double)(a * a + b * b));
+            if (r >= re)
+                continue;
+            mps_real w = mps_kernel_w(o->kernel, r, re);
+            sw += w;
+            swr2 += w * r * r;
+            shr2 += hl_profile(o->kernel, r, re) * r * r;
+            sdwr += mps_kernel_dw(o->kernel, r, re) * r;
+            cnt += 1.0;
+        }
+    if (sw <= 0 || swr2 <= 0 || shr2 <= 0)
+        return mps_err_set(e, MPS_ERR_INPUT, "fluid.mps: influence radius %g d0 holds no lattice neighbour", re);
+    o->n0 = sw;
+    o->n0_count = cnt;
+    /* -(1/n) Dn/Dt is -div u in the continuum, where -sum r w' = D n0; on a coarse
+     * lattice the sum differs (by +53 % for Wendland, re = 2.4 d0), and a divergence
+     * inconsistent with the lattice-exact Laplacian over-corrects every step. */
+    o->n0_div = -sdwr / FMPS_DIM;
+    o->lap_std_k1 = 2.0 * FMPS_DIM / swr2; /* = 2 D / (lambda0 n0) */
+    o->lap_k1 = o->laplacian == FMPS_LAP_HL ? 2.0 * FMPS_DIM / shr2 : o->lap_std_k1;
+    return MPS_OK;
+}
+
+void fmps_number_density(const fmps_opts *o, const fmps_view *v, mps_real *nd, mps_real *count)
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        mps_real s = 0, c = 0;
+        if (v->role[i] == MPS_ROLE_DUMMY) { /* dummies only complete their neighbours' sums */
+            nd[i] = 0.0;
+            if (count)
+                count[i] = 0.0;
+            continue;
+        }
+        for (mps_index k = st[i]; k < st[i + 1]; k++) {
+            size_t j = (size_t)ix[k];
+            mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+            mps_real r = sqrt(dx * dx + dy * dy), re = pair_re(o, fmps_dij(v, i, j));
+            if (r >= re)
+                continue;
+            s += mps_kernel_w(o->kernel, fmax(r, FMPS_R_MIN_FRAC * re), re);
+            c += 1.0;
+        }
+        nd[i] = s;
+        if (count)
+            count[i] = c;
+    }
+}
+
+void fmps_dndt(const fmps_opts *o, const fmps_view *v, mps_real *dndt)
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        mps_real s = 0;
+        if (v->role[i] == MPS_ROLE_DUMMY) {
+            dndt[i] = 0.0;
+            continue;
+        }
+        for (mps_index k = st[i]; k < st[i + 1]; k++) {
+            size_t j = (size_t)ix[k];
+            mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+            mps_real r = sqrt(dx * dx + dy * dy), re = pair_re(o, fmps_dij(v, i, j));
+            if (r >= re || r < FMPS_R_MIN_FRAC * re)
+                continue;
+            mps_real du = v->vel[2 * j] - v->vel[2 * i], dv = v->vel[2 * j + 1] - v->vel[2 * i + 1];
+            /* d/dt w(|r_ij|) = w'(r) (r_ij . u_ij)/r: exact time derivative of n_i (KG2009). */
+            s += mps_kernel_dw(o->kernel, r, re) * (dx * du + dy * dv) / r;
+        }
+        dndt[i] = s;
+    }
+}
+
+void fmps_predict_velocity(const fmps_opts *o, const fmps_view *v, mps_real dt, mps_real *lapu)
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        lapu[2 * i] = lapu[2 * i + 1] = 0.0;
+        if (v->role[i] != MPS_ROLE_FLUID || o->nu <= 0.0)
+            continue;
+        mps_real sx = 0, sy = 0;
+        for (mps_index k = st[i]; k < st[i + 1]; k++) {
+            size_t j = (size_t)ix[k];
+            if (!fmps_carries_pressure(v->role[j]))
+                continue;
+            mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+            mps_real dij = fmps_dij(v, i, j), re = pair_re(o, dij);
+            mps_real r = sqrt(dx * dx + dy * dy);
+            if (r >= re)
+                continue;
+            /* Standard MPS Laplacian 2D/(lambda0 n0) sum (u_j - u_i) w (Eq. 3's viscous term). */
+            mps_real a = o->lap_std_k1 / (dij * dij) * mps_kernel_w(o->kernel, fmax(r, FMPS_R_MIN_FRAC * re), re);
+            sx += a * (v->vel[2 * j] - v->vel[2 * i]);
+            sy += a * (v->vel[2 * j + 1] - v->vel[2 * i + 1]);
+        }
+        lapu[2 * i] = o->nu * sx;
+        lapu[2 * i + 1] = o->nu * sy;
+    }
+#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        if (v->role[i] != MPS_ROLE_FLUID)
+            continue;
+        v->vel[2 * i] += dt * (lapu[2 * i] + v->acc[2 * i]);
+        v->vel[2 * i + 1] += dt * (lapu[2 * i + 1] + v->acc[2 * i + 1]);
+    }
+}
+
+/* Standard MPS gradient: (D/n0) sum (p_j - p_hat) r_ij w / r^2, p_hat = min p over i and its
+ * pressure-carrying neighbours (Koshizuka & Oka 1996: keeps the pair force repulsive). */
+static void grad_standard(const fmps_opts *o, const fmps_view *v, const mps_real *p, size_t i, mps_real g[2])
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    mps_real phat = p[i];
+    for (mps_index k = st[i]; k < st[i + 1]; k++) {
+        size_t j = (size_t)ix[k];
+        if (fmps_carries_pressure(v->role[j]))
+            phat = fmin(phat, p[j]);
+    }
+    mps_real gx = 0, gy = 0;
+    for (mps_index k = st[i]; k < st[i + 1]; k++) {
+        size_t j = (size_t)ix[k];
+        if (!fmps_carries_pressure(v->role[j]))
+            continue;
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real r2 = dx * dx + dy * dy, re = pair_re(o, fmps_dij(v, i, j)), r = sqrt(r2);
+        if (r >= re || r < FMPS_R_MIN_FRAC * re)
+            continue;
+        mps_real a = (p[j] - phat) * mps_kernel_w(o->kernel, r, re) / r2;
+        gx += a * dx;
+        gy += a * dy;
+    }
+    g[0] = FMPS_DIM / o->n0 * gx;
+    g[1] = FMPS_DIM / o->n0 * gy;
+}
+
+/* Relative determinant of V_i sum r (x) r w / r^2 below which C_i is not trusted
+ * (a full lattice gives 1/4; a particle with neighbours on one side only tends to 0). */
+#define FMPS_GC_MIN_DET (0.1 * 0.25)
+
+/* GC (Eq. 5-6): sum (p_j - p_i) C_i r_ij w / r^2 with C_i the inverse of the
+ * corrective matrix M_i = sum r (x) r w / r^2. Eq. 5-6 write the prefactor as
+ * (D/n0) (1/D) (V_i M_i)^-1 = (n_i/n0) M_i^-1; we use n_i in place of n0 (equal on a
+ * full support), which keeps the gradient exact for linear p also where the support
+ * is truncated (free surface, walls) — the point of GC. Falls back to the standard
+ * gradient where M_i is ill-conditioned (isolated or one-dimensional neighbourhoods). */
+static void grad_gc(const fmps_opts *o, const fmps_view *v, const mps_real *p, size_t i, mps_real g[2])
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    mps_real sw = 0, mxx = 0, mxy = 0, myy = 0, bx = 0, by = 0, pref = p[i];
+    for (mps_index k = st[i]; k < st[i + 1]; k++) {
+        size_t j = (size_t)ix[k];
+        if (!fmps_carries_pressure(v->role[j]))
+            continue;
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real r2 = dx * dx + dy * dy, re = pair_re(o, fmps_dij(v, i, j)), r = sqrt(r2);
+        if (r >= re || r < FMPS_R_MIN_FRAC * re)
+            continue;
+        mps_real w = mps_kernel_w(o->kernel, r, re), a = w / r2;
+        sw += w;
+        mxx += a * dx * dx;
+        mxy += a * dx * dy;
+        myy += a * dy * dy;
+        bx += (p[j] - pref) * a * dx;
+        by += (p[j] - pref) * a * dy;
+    }
+    if (sw <= 0.0) {
+        g[0] = g[1] = 0.0;
+        return;
+    }
+    mps_real det = mxx * myy - mxy * mxy, vi = 1.0 / sw;
+    if (det * vi * vi < FMPS_GC_MIN_DET) {
+        grad_standard(o, v, p, i, g);
+        return;
+    }
+    mps_real s = 1.0 / det; /* M^-1 = adj(M)/det */
+    g[0] = s * (myy * bx - mxy * by);
+    g[1] = s * (-mxy * bx + mxx * by);
+}
+
+void fmps_grad_p(const fmps_opts *o, const fmps_view *v, const mps_real *p, size_t i, mps_real g[2])
+{
+    if (o->gradient == FMPS_GRAD_GC)
+        grad_gc(o, v, p, i, g);
+    else
+        grad_standard(o, v, p, i, g);
+}
+
+/* Share of the separation a pair's particle i takes: rho_j/(rho_i + rho_j) (Eq. 7);
+ * walls and dummies do not move, so a fluid particle takes all of it. */
+static mps_real ds_share(const fmps_view *v, size_t i, size_t j)
+{
+    if (v->role[j] == MPS_ROLE_WALL || v->role[j] == MPS_ROLE_DUMMY)
+        return 1.0;
+    mps_real ri = v->mass[i] / (v->diam[i] * v->diam[i]), rj = v->mass[j] / (v->diam[j] * v->diam[j]);
+    return rj / (ri + rj);
+}
+
+void fmps_ds_dvel(const fmps_opts *o, const fmps_view *v, const mps_real *pos_k, mps_real dt, size_t i,
+                  mps_real du[2])
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    mps_real sw = 0, fx = 0, fy = 0;
+    du[0] = du[1] = 0.0;
+    for (mps_index k = st[i]; k < st[i + 1]; k++) {
+        size_t j = (size_t)ix[k];
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real dij = fmps_dij(v, i, j), re = pair_re(o, dij), r = sqrt(dx * dx + dy * dy);
+        if (r >= re)
+            continue;
+        mps_real w = mps_kernel_w(o->kernel, fmax(r, FMPS_R_MIN_FRAC * re), re);
+        sw += w;
+        mps_real dsr = o->alpha_ds * dij; /* Eq. 7: d_ij = alpha_DS (d_i + d_j)/2 */
+        if (r >= dsr)
+            continue;
+        /* Split r*_ij into parts parallel and normal to the pair direction at the
+         * start of the step; Pi moves the pair apart along it until |r*| = d_ij. */
+        mps_real ex = pos_k[2 * j] - pos_k[2 * i], ey = pos_k[2 * j + 1] - pos_k[2 * i + 1];
+        mps_real el = sqrt(ex * ex + ey * ey);
+        if (el < FMPS_R_MIN_FRAC * re) {
+            ex = dx;
+            ey = dy;
+            el = r;
+        }
+        if (el < FMPS_R_MIN_FRAC * re)
+            continue; /* coincident at both times: no direction to push along */
+        ex /= el;
+        ey /= el;
+        mps_real par = dx * ex + dy * ey, perp2 = fmax(0.0, r * r - par * par);
+        mps_real gap = sqrt(fmax(0.0, dsr * dsr - perp2)) - fabs(par);
+        if (gap <= 0.0)
+            continue;
+        /* Pi_ij dt^2 = share * gap: the velocity that closes the gap in one step, pushing i
+         * away from j (the sign is the repulsive one). */
+        mps_real a = ds_share(v, i, j) * gap / dt * w;
+        mps_real sgn = par >= 0 ? 1.0 : -1.0;
+        fx -= a * sgn * ex;
+        fy -= a * sgn * ey;
+    }
+    if (sw > 0) {
+        du[0] = fx / sw; /* A_DS = V_i sum F w, V_i = 1/sum w */
+        du[1] = fy / sw;
+    }
+}

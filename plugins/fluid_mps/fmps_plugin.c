@@ -1,0 +1,458 @@
+/* fluid.mps — projection MPS fluid (paper section 2.1, Eqs. 1-7): plugin glue.
+ *
+ * One outer step:
+ *   PREDICT   n^k, (Dn/Dt)^k (for ECS); u* = u + dt (nu lap u + acc); r* = r + dt u*
+ *   PRESSURE  n*, free surface, PPE assembly (ppe_assemble) and solve (ppe_solve)
+ *   CORRECT   u = u* - dt/rho <grad p> (+ DS); r = r* + dt (u - u*); prescribed walls
+ *             move; wall-crossing check.
+ * Solid particles are moving boundaries: pressure unknowns whose velocity enters
+ * the source; they are never moved here. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mpsfsi/core.h"
+#include "mpsfsi/fluid.h"
+#include "mpsfsi/plugin.h"
+
+#include "fmps.h"
+
+#define NOLIM (MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX)
+
+static const mps_param fmps_params[] = {
+    {"kernel", MPS_PARAM_CHOICE, "wendland", 0, 0, 0, "wendland|mps", 0, NULL,
+     "Weight function: 5th-order Wendland (the paper's) or the classic MPS weight re/r - 1."},
+    {"re", MPS_PARAM_REAL, "2.4", 2.0, 10.0, 0, NULL, 0, "",
+     "Influence radius as a multiple of the particle diameter (at least 2)."},
+    {"viscosity", MPS_PARAM_REAL, "1e-6", 0.0, 10.0, 0, NULL, 0, "m^2/s",
+     "Kinematic viscosity nu (explicit, standard MPS Laplacian)."},
+    {"source", MPS_PARAM_CHOICE, "hs", 0, 0, 0, "standard|hs", 0, NULL,
+     "PPE source: standard (number-density deviation) or HS (Khayyer & Gotoh 2009, Dn/Dt)."},
+    {"source_relax", MPS_PARAM_REAL, "1", 0.0, 1.0, MPS_PARAM_MIN_OPEN, NULL, 0, "",
+     "Relaxation gamma of the standard source gamma (n* - n0)/(n0 dt^2)."},
+    {"ecs", MPS_PARAM_BOOL, "true", 0, 0, NOLIM, NULL, 0, NULL,
+     "ECS error-compensating source (Khayyer & Gotoh 2011), A_ECS of Eq. 4."},
+    {"laplacian", MPS_PARAM_CHOICE, "hl", 0, 0, 0, "standard|hl", 0, NULL,
+     "PPE Laplacian: standard MPS or HL (higher order, Khayyer & Gotoh 2010)."},
+    {"gradient", MPS_PARAM_CHOICE, "gc", 0, 0, 0, "standard|gc", 0, NULL,
+     "Pressure gradient: standard MPS (p_j - min p) or GC (Eq. 5-6, corrective matrix, p_j - p_i)."},
+    {"ds", MPS_PARAM_BOOL, "true", 0, 0, NOLIM, NULL, 0, NULL,
+     "DS dynamic stabilisation (Tsuruta et al. 2013, Eq. 7)."},
+    {"alpha_ds", MPS_PARAM_REAL, "0.9", 0.0, 1.0, MPS_PARAM_MIN_OPEN | MPS_PARAM_MAX_OPEN, NULL, 0, "",
+     "DS active range: pairs closer than alpha_ds (d_i + d_j)/2 are pushed apart (Eq. 7). The paper's 0.8 left GC pairing noise in the hydrostatic tank; see docs/theory-fluid.md."},
+    {"courant", MPS_PARAM_REAL, "0.2", 0.0, 1.0, MPS_PARAM_MIN_OPEN, NULL, 0, "",
+     "Courant number: dt <= courant d0 / u_max."},
+    {"viscous_number", MPS_PARAM_REAL, "0.2", 0.0, 1.0, MPS_PARAM_MIN_OPEN, NULL, 0, "",
+     "Viscous limit: dt <= viscous_number d0^2 / nu."},
+    {"beta", MPS_PARAM_REAL, "0.97", 0.0, 1.0, MPS_PARAM_MIN_OPEN | MPS_PARAM_MAX_OPEN, NULL, 0, "",
+     "Free surface: particles with n* < beta n0 get p = 0."},
+    {"fs_count_ratio", MPS_PARAM_REAL, "0.8", 0.0, 1.0, 0, NULL, 0, "",
+     "Free surface, auxiliary: a particle with n* < beta n0 is a surface one only if it also has fewer neighbours than this share of a full lattice's (0: beta alone decides)."},
+    {"clamp_negative", MPS_PARAM_BOOL, "false", 0, 0, NOLIM, NULL, 0, NULL,
+     "Set negative pressures to 0 after the solve (off by default: it removes tension but is not mass-consistent)."},
+    {"ppe_solver", MPS_PARAM_CHOICE, "cholmod", 0, 0, 0, "cholmod|pcg", 0, NULL,
+     "PPE solver: CHOLMOD sparse Cholesky, or preconditioned CG (pcg_precond) warm-started from the last pressure."},
+    {"pcg_tol", MPS_PARAM_REAL, "1e-8", 0.0, 0.1, MPS_PARAM_MIN_OPEN, NULL, 0, "",
+     "PCG: converged when ||b - A p|| <= pcg_tol ||b||."},
+    {"pcg_maxiter", MPS_PARAM_INT, "5000", 1, 1e7, 0, NULL, 0, "",
+     "PCG: iteration cap; not converging is a numerical failure."},
+    {"pcg_precond", MPS_PARAM_CHOICE, "ic0", 0, 0, 0, "ic0|sgs", 0, NULL,
+     "PCG preconditioner: incomplete Cholesky IC(0) or symmetric Gauss-Seidel (both serial, thread-count independent)."},
+    {"sound_speed", MPS_PARAM_REAL, "0", 0.0, 1e6, 0, NULL, 0, "m/s",
+     "Artificial compressibility c of the PPE (0: off). Needed for closed tanks with no free surface."},
+    {0}};
+
+static const mps_field_decl fmps_fields[] = {
+    {"pos", MPS_FIELD_REAL, 2, MPS_READ | MPS_WRITE, "fluid and prescribed-wall particles are moved"},
+    {"vel", MPS_FIELD_REAL, 2, MPS_READ | MPS_WRITE, "fluid velocity (projection)"},
+    {"acc", MPS_FIELD_REAL, 2, MPS_READ, "external acceleration (gravity, coupling)"},
+    {MPS_FIELD_PRESSURE, MPS_FIELD_REAL, 1, MPS_CREATE | MPS_WRITE, "pressure p^{k+1} [Pa] on fluid, wall and solid"},
+    {MPS_FIELD_FREE_SURFACE, MPS_FIELD_INT, 1, MPS_CREATE | MPS_WRITE, "1 = Dirichlet p = 0 this step"},
+    {"number_density", MPS_FIELD_REAL, 1, MPS_CREATE | MPS_WRITE, "n* / n0 at the PPE positions"},
+    {0}};
+
+typedef struct fmps_ctx {
+    fmps_opts o;
+    const mps_section *sec;
+    fmps_ppe *ppe;
+    mps_field f_p, f_fs, f_nd;
+    size_t n;
+    mps_real d_min;
+    /* per-step scratch (valid from PREDICT to CORRECT of one step only: the core
+     * reorders fluid particles at NEIGHBOURS, before PREDICT) */
+    mps_real *nd, *count, *dndt, *nd_k, *dndt_k, *pos_k, *work2;
+    fmps_ppe_stats last;
+    mps_fluid_ops ops;
+} fmps_ctx;
+
+static fmps_view make_view(fmps_ctx *c, mps_core *core)
+{
+    mps_pview pv = mps_particles_view(mps_core_particles(core));
+    fmps_view v = {.n = pv.n, .pos = pv.pos, .vel = pv.vel, .acc = pv.acc, .diam = pv.diam,
+                   .mass = pv.mass, .role = pv.role, .nl = mps_core_nlist(core)};
+    (void)c;
+    return v;
+}
+
+/* ---- fluid.ops service ------------------------------------------------------ */
+static mps_status ops_grad(void *ctx, mps_core *core, mps_index i, mps_real g[2])
+{
+    fmps_ctx *c = ctx;
+    fmps_view v = make_view(c, core);
+    mps_real *p = mps_field_real(mps_core_particles(core), c->f_p);
+    fmps_grad_p(&c->o, &v, p, (size_t)i, g);
+    return MPS_OK;
+}
+
+static mps_real ops_nd(void *ctx, mps_core *core, mps_index i)
+{
+    fmps_ctx *c = ctx;
+    return mps_field_real(mps_core_particles(core), c->f_nd)[i] * c->o.n0;
+}
+
+/* ---- create / destroy ------------------------------------------------------- */
+static mps_status read_opts(fmps_opts *o, const mps_section *s)
+{
+    o->kernel = mps_param_choice(s, "kernel") == 1 ? MPS_KERNEL_MPS : MPS_KERNEL_WENDLAND;
+    o->re_ratio = mps_param_real(s, "re");
+    o->nu = mps_param_real(s, "viscosity");
+    o->source = mps_param_choice(s, "source");
+    o->source_relax = mps_param_real(s, "source_relax");
+    o->ecs = mps_param_bool(s, "ecs");
+    o->laplacian = mps_param_choice(s, "laplacian");
+    o->gradient = mps_param_choice(s, "gradient");
+    o->ds = mps_param_bool(s, "ds");
+    o->alpha_ds = mps_param_real(s, "alpha_ds");
+    o->beta_fs = mps_param_real(s, "beta");
+    o->fs_count_ratio = mps_param_real(s, "fs_count_ratio");
+    o->clamp_negative = mps_param_bool(s, "clamp_negative");
+    o->solver = mps_param_choice(s, "ppe_solver");
+    o->pcg_tol = mps_param_real(s, "pcg_tol");
+    o->pcg_maxiter = mps_param_int(s, "pcg_maxiter");
+    o->pcg_precond = mps_param_choice(s, "pcg_precond");
+    o->sound_speed = mps_param_real(s, "sound_speed");
+    o->courant = mps_param_real(s, "courant");
+    o->visc_number = mps_param_real(s, "viscous_number");
+    return MPS_OK;
+}
+
+static void ctx_free(fmps_ctx *c)
+{
+    if (!c)
+        return;
+    fmps_ppe_destroy(&c->ppe);
+    mps_real **arr[] = {&c->nd, &c->count, &c->dndt, &c->nd_k, &c->dndt_k, &c->pos_k, &c->work2};
+    for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
+        mps_free(*arr[k]);
+    mps_free(c);
+}
+
+static mps_status alloc_scratch(fmps_ctx *c, mps_err *e)
+{
+    size_t n = c->n + 1;
+    mps_real **one[] = {&c->nd, &c->count, &c->dndt, &c->nd_k, &c->dndt_k};
+    for (size_t k = 0; k < sizeof one / sizeof one[0]; k++)
+        if (!(*one[k] = mps_alloc(n * sizeof(mps_real))))
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory");
+    if (!(c->pos_k = mps_alloc(2 * n * sizeof(mps_real))) || !(c->work2 = mps_alloc(2 * n * sizeof(mps_real))))
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory");
+    return MPS_OK;
+}
+
+/* Density of the PPE: that of the fluid particles (mass = rho d^2). */
+static mps_status fluid_density(fmps_ctx *c, mps_core *core, const mps_section *s, mps_err *e)
+{
+    mps_pview pv = mps_particles_view(mps_core_particles(core));
+    size_t b = pv.role_begin[MPS_ROLE_FLUID], end = pv.role_end[MPS_ROLE_FLUID];
+    if (b >= end)
+        return mps_section_error(e, MPS_ERR_INPUT, s, NULL,
+                                 "the fluid plugin is loaded but no [body.*] has role = fluid");
+    c->o.rho = pv.mass[b] / (pv.diam[b] * pv.diam[b]);
+    c->d_min = pv.diam[b];
+    for (size_t i = 0; i < pv.n; i++)
+        if (pv.diam[i] > 0)
+            c->d_min = fmin(c->d_min, pv.diam[i]);
+    return MPS_OK;
+}
+
+static mps_status fmps_create(mps_core *core, const mps_section *sec, void **out)
+{
+    mps_err *e = mps_core_err(core);
+    fmps_ctx *c = mps_alloc(sizeof *c);
+    if (!c)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory");
+    c->sec = sec;
+    mps_status st = read_opts(&c->o, sec);
+    if (st == MPS_OK)
+        st = fmps_opts_lattice(&c->o, e);
+    if (st == MPS_OK)
+        st = fluid_density(c, core, sec, e);
+    mps_particles *P = mps_core_particles(core);
+    c->n = mps_particles_count(P);
+    if (st == MPS_OK)
+        st = mps_field_register(P, MPS_FIELD_PRESSURE, MPS_FIELD_REAL, 1, MPS_FIELD_DEFAULT, &c->f_p, e);
+    if (st == MPS_OK)
+        st = mps_field_register(P, MPS_FIELD_FREE_SURFACE, MPS_FIELD_INT, 1, MPS_FIELD_OUTPUT, &c->f_fs, e);
+    if (st == MPS_OK)
+        st = mps_field_register(P, "number_density", MPS_FIELD_REAL, 1, MPS_FIELD_OUTPUT, &c->f_nd, e);
+    if (st == MPS_OK)
+        st = alloc_scratch(c, e);
+    if (st == MPS_OK)
+        st = fmps_ppe_create(&c->ppe, &c->o, e);
+    if (st != MPS_OK) {
+        ctx_free(c);
+        return st;
+    }
+    mps_pview pv = mps_particles_view(P);
+    mps_real dmax = 0;
+    for (size_t i = 0; i < pv.n; i++)
+        dmax = fmax(dmax, pv.diam[i]);
+    mps_core_request_radius(core, c->o.re_ratio * dmax);
+    c->ops = (mps_fluid_ops){.ctx = c, .rho = c->o.rho, .re = c->o.re_ratio * c->d_min,
+                             .pressure_gradient = ops_grad, .number_density = ops_nd, .n0 = c->o.n0};
+    st = mps_core_service_set(core, MPS_SERVICE_FLUID_OPS, &c->ops);
+    if (st != MPS_OK) {
+        ctx_free(c);
+        return st;
+    }
+    mps_log(core, MPS_LOG_INFO,
+            "fluid.mps: rho %g, kernel %s, re %g d, n0 %.6g, source %s%s, laplacian %s, gradient %s, DS %s, solver %s",
+            c->o.rho, mps_kernel_name(c->o.kernel), c->o.re_ratio, c->o.n0,
+            c->o.source == FMPS_SOURCE_HS ? "HS" : "standard", c->o.ecs ? "+ECS" : "",
+            c->o.laplacian == FMPS_LAP_HL ? "HL" : "standard", c->o.gradient == FMPS_GRAD_GC ? "GC" : "standard",
+            c->o.ds ? "on" : "off", c->o.solver == FMPS_SOLVER_PCG ? "pcg" : "cholmod");
+    *out = c;
+    return MPS_OK;
+}
+
+static void fmps_destroy(void *ctx) { ctx_free(ctx); }
+
+/* ---- SETUP: a fluid body must not overlap a wall body ---------------------- */
+static mps_status fmps_setup(void *ctx, mps_core *core)
+{
+    fmps_ctx *c = ctx;
+    mps_err *e = mps_core_err(core);
+    mps_pview pv = mps_particles_view(mps_core_particles(core));
+    mps_nlist nl = {0};
+    MPS_TRY(mps_nlist_build(&nl, pv.pos, pv.n, NULL, 0.5 * c->d_min, e));
+    mps_status st = MPS_OK;
+    for (size_t i = pv.role_begin[MPS_ROLE_FLUID]; i < pv.role_end[MPS_ROLE_FLUID] && st == MPS_OK; i++)
+        for (mps_index k = nl.start[i]; k < nl.start[i + 1]; k++) {
+            size_t j = (size_t)nl.idx[k];
+            if (pv.role[j] != MPS_ROLE_WALL && pv.role[j] != MPS_ROLE_DUMMY)
+                continue;
+            st = mps_section_error(e, MPS_ERR_INPUT, mps_core_body_section(core, pv.body[i]), NULL,
+                                   "fluid body '%s' overlaps wall body '%s' near (%g, %g): particles closer "
+                                   "than half a diameter. Move or shrink the fluid region (walls are laid "
+                                   "outside a tank's inner size)",
+                                   mps_core_body_name(core, pv.body[i]), mps_core_body_name(core, pv.body[j]),
+                                   pv.pos[2 * i], pv.pos[2 * i + 1]);
+            break;
+        }
+    mps_nlist_free(&nl);
+    return st;
+}
+
+/* ---- PREDICT ------------------------------------------------------------------ */
+static mps_status fmps_predict(void *ctx, mps_core *core)
+{
+    fmps_ctx *c = ctx;
+    fmps_view v = make_view(c, core);
+    mps_real dt = mps_core_dt(core);
+    memcpy(c->pos_k, v.pos, 2 * v.n * sizeof(mps_real));
+    if (c->o.ecs) {
+        fmps_number_density(&c->o, &v, c->nd_k, NULL);
+        fmps_dndt(&c->o, &v, c->dndt_k);
+    }
+    fmps_predict_velocity(&c->o, &v, dt, c->work2);
+#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v.n; i++)
+        if (v.role[i] == MPS_ROLE_FLUID) {
+            v.pos[2 * i] += dt * v.vel[2 * i];
+            v.pos[2 * i + 1] += dt * v.vel[2 * i + 1];
+        }
+    return MPS_OK;
+}
+
+/* ---- PRESSURE ----------------------------------------------------------------- */
+static mps_status fmps_assemble(void *ctx, mps_core *core)
+{
+    fmps_ctx *c = ctx;
+    fmps_view v = make_view(c, core);
+    mps_particles *P = mps_core_particles(core);
+    fmps_number_density(&c->o, &v, c->nd, c->count);
+    if (c->o.source == FMPS_SOURCE_HS)
+        fmps_dndt(&c->o, &v, c->dndt);
+    mps_real *ndf = mps_field_real(P, c->f_nd);
+    for (size_t i = 0; i < v.n; i++)
+        ndf[i] = c->nd[i] / c->o.n0;
+    fmps_ppe_in in = {.dt = mps_core_dt(core), .nd = c->nd, .count = c->count, .dndt = c->dndt,
+                      .nd_k = c->nd_k, .dndt_k = c->dndt_k, .p_prev = mps_field_real(P, c->f_p)};
+    mps_status st = fmps_ppe_assemble(c->ppe, &v, &in, mps_field_int(P, c->f_fs), mps_core_err(core));
+    if (st == MPS_ERR_NUMERIC)
+        return mps_core_fail(core, "%s", mps_core_err(core)->msg);
+    return st;
+}
+
+static mps_status fmps_solve(void *ctx, mps_core *core)
+{
+    fmps_ctx *c = ctx;
+    fmps_view v = make_view(c, core);
+    mps_real *p = mps_field_real(mps_core_particles(core), c->f_p);
+    mps_err *e = mps_core_err(core);
+    mps_status st = fmps_ppe_solve(c->ppe, &v, p, &c->last, e);
+    if (st != MPS_OK) {
+        if (st != MPS_ERR_NUMERIC)
+            return st;
+        char msg[MPS_ERR_MSG_LEN];
+        snprintf(msg, sizeof msg, "%s", e->msg);
+        mps_err_clear(e);
+        return mps_core_fail(core, "%s", msg);
+    }
+    for (size_t i = 0; i < v.n; i++) {
+        if (!isfinite(p[i]))
+            return mps_core_fail_particle(core, (mps_index)i, "pressure is not finite after the PPE solve");
+        if (c->o.clamp_negative && p[i] < 0.0)
+            p[i] = 0.0;
+    }
+    if (getenv("FMPS_DEBUG")) /* per-step PPE statistics on stderr (debugging aid) */
+        fprintf(stderr, "fluid.mps step %ld: unknowns %zu dirichlet %zu detached %zu nnz %zu symbolic reused %d "
+                        "iterations %ld residual %.2g\n",
+                mps_core_step(core), c->last.unknowns, c->last.dirichlet, c->last.isolated, c->last.nnz,
+                (int)c->last.reused_symbolic, c->last.iterations, c->last.residual);
+    mps_core_report(core, "ppe_iter", (double)c->last.iterations);
+    mps_core_report(core, "ppe_residual", c->last.residual);
+    mps_core_report(core, "ppe_unknowns", (double)c->last.unknowns);
+    mps_core_report(core, "free_surface", (double)c->last.dirichlet);
+    if (c->last.isolated)
+        mps_core_report(core, "ppe_detached", (double)c->last.isolated);
+    return MPS_OK;
+}
+
+/* ---- CORRECT -------------------------------------------------------------------- */
+/* A fluid particle within half a pair diameter of a dummy particle has gone
+ * through the wall layer in front of it. */
+static mps_status check_crossing(fmps_ctx *c, mps_core *core, const fmps_view *v)
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    for (size_t i = 0; i < v->n; i++) {
+        if (v->role[i] != MPS_ROLE_FLUID)
+            continue;
+        mps_real mx = v->pos[2 * i] - c->pos_k[2 * i], my = v->pos[2 * i + 1] - c->pos_k[2 * i + 1];
+        if (mx * mx + my * my > 2.25 * v->diam[i] * v->diam[i])
+            return mps_core_fail_particle(core, (mps_index)i,
+                                          "fluid particle moved %.3g m in one step (more than 1.5 diameters): "
+                                          "it may pass through a wall. Lower [fluid] courant or [simulation] dt_max",
+                                          sqrt(mx * mx + my * my));
+        for (mps_index k = st[i]; k < st[i + 1]; k++) {
+            size_t j = (size_t)ix[k];
+            if (v->role[j] != MPS_ROLE_DUMMY)
+                continue;
+            mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+            mps_real h = 0.5 * fmps_dij(v, i, j);
+            if (dx * dx + dy * dy < h * h)
+                return mps_core_fail_particle(core, (mps_index)i,
+                                              "fluid particle went through the wall (it is %.3g m from a dummy "
+                                              "particle, behind the wall layer)",
+                                              sqrt(dx * dx + dy * dy));
+        }
+    }
+    return MPS_OK;
+}
+
+/* u += du, r += dt du for fluid particles. */
+static void apply_increment(fmps_view *v, const mps_real *du, mps_real dt)
+{
+#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        if (v->role[i] != MPS_ROLE_FLUID)
+            continue;
+        v->vel[2 * i] += du[2 * i];
+        v->vel[2 * i + 1] += du[2 * i + 1];
+        v->pos[2 * i] += dt * du[2 * i];
+        v->pos[2 * i + 1] += dt * du[2 * i + 1];
+    }
+}
+
+static mps_status fmps_correct(void *ctx, mps_core *core)
+{
+    fmps_ctx *c = ctx;
+    fmps_view v = make_view(c, core);
+    mps_real dt = mps_core_dt(core), *du = c->work2;
+    const mps_real *p = mps_field_real(mps_core_particles(core), c->f_p);
+    /* Pressure correction: all increments first (they depend on positions), then the update. */
+#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v.n; i++) {
+        du[2 * i] = du[2 * i + 1] = 0.0;
+        if (v.role[i] != MPS_ROLE_FLUID)
+            continue;
+        mps_real g[2];
+        fmps_grad_p(&c->o, &v, p, i, g);
+        mps_real rho_i = v.mass[i] / (v.diam[i] * v.diam[i]);
+        du[2 * i] = -dt / rho_i * g[0];
+        du[2 * i + 1] = -dt / rho_i * g[1];
+    }
+    apply_increment(&v, du, dt);
+    /* DS (Eq. 7) on the tentative end-of-step positions r*: pairs that would end
+     * closer than d_ij are pushed apart within this step. */
+    if (c->o.ds) {
+#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
+        for (size_t i = 0; i < v.n; i++) {
+            du[2 * i] = du[2 * i + 1] = 0.0;
+            if (v.role[i] == MPS_ROLE_FLUID)
+                fmps_ds_dvel(&c->o, &v, c->pos_k, dt, i, &du[2 * i]);
+        }
+        apply_increment(&v, du, dt);
+    }
+#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v.n; i++)
+        if (v.role[i] == MPS_ROLE_WALL || v.role[i] == MPS_ROLE_DUMMY) {
+            v.pos[2 * i] += dt * v.vel[2 * i]; /* prescribed moving wall (no-op at rest) */
+            v.pos[2 * i + 1] += dt * v.vel[2 * i + 1];
+        }
+    return check_crossing(c, core, &v);
+}
+
+/* ---- time step ----------------------------------------------------------------- */
+static mps_status fmps_dt_limit(void *ctx, mps_core *core, mps_real *dt_max, const char **reason)
+{
+    fmps_ctx *c = ctx;
+    mps_pview pv = mps_particles_view(mps_core_particles(core));
+    mps_real u2 = 0;
+    for (size_t i = 0; i < pv.n; i++) {
+        if (pv.role[i] == MPS_ROLE_DUMMY)
+            continue;
+        u2 = fmax(u2, pv.vel[2 * i] * pv.vel[2 * i] + pv.vel[2 * i + 1] * pv.vel[2 * i + 1]);
+    }
+    mps_real dc = u2 > 0 ? c->o.courant * c->d_min / sqrt(u2) : 1e30;
+    mps_real dv = c->o.nu > 0 ? c->o.visc_number * c->d_min * c->d_min / c->o.nu : 1e30;
+    *dt_max = fmin(dc, dv);
+    *reason = dc <= dv ? "courant" : "viscous";
+    return MPS_OK;
+}
+
+static const mps_hook fmps_hooks[] = {
+    {MPS_STAGE_SETUP, 10, fmps_setup, "fluid_setup"},
+    {MPS_STAGE_PREDICT, 0, fmps_predict, "fluid_predict"},
+    {MPS_STAGE_PRESSURE, 0, fmps_assemble, "ppe_assemble"},
+    {MPS_STAGE_PRESSURE, 1, fmps_solve, "ppe_solve"},
+    {MPS_STAGE_CORRECT, 0, fmps_correct, "fluid_correct"},
+    {0}};
+
+static const mps_plugin_desc fmps_desc = {
+    MPS_PLUGIN_HEADER,
+    .kind = "fluid",
+    .name = "mps",
+    .version = "0.1.0",
+    .license = "MIT",
+    .summary = "Projection MPS fluid with the HS, HL, ECS, GC and DS enhanced schemes (Khayyer & Gotoh; Tsuruta et al.)",
+    .params = fmps_params,
+    .fields = fmps_fields,
+    .hooks = fmps_hooks,
+    .create = fmps_create,
+    .destroy = fmps_destroy,
+    .dt_limit = fmps_dt_limit,
+};
+
+MPS_PLUGIN_DEFINE(fluid_mps, fmps_desc)

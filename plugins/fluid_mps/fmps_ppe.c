@@ -1,0 +1,605 @@
+/* fluid.mps — the pressure Poisson equation (Eq. 4): free-surface detection,
+ * assembly once per step into a symmetric CSC matrix, and its solution by
+ * CHOLMOD (default) or a warm-started CG preconditioned by symmetric Gauss-Seidel.
+ *
+ * Scaled form solved here (multiply Eq. 4 by -rho/dt):
+ *   sum_j a_ij (p_i - p_j) + kappa p_i = b_i,  a_ij = lap_k1 / d_ij^2 h(r_ij),
+ * which is symmetric positive definite as long as every connected group of
+ * unknowns touches a Dirichlet (free-surface) particle or kappa > 0. */
+#include <math.h>
+#include <string.h>
+
+#include <cholmod.h>
+
+#include "fmps.h"
+
+struct fmps_ppe {
+    fmps_opts o;
+    size_t n_cap, nu, nnz, nnz_cap;
+    mps_index *unk;  /* particle -> unknown, -1 when not an unknown */
+    mps_index *part; /* unknown -> particle */
+    int *colp, *rowi;
+    double *val, *b, *x;
+    int *comp;       /* BFS scratch */
+    /* symbolic reuse: the pattern the factor L was analysed for */
+    int *prev_colp, *prev_rowi;
+    size_t prev_nu, prev_nnz, prev_cap;
+    cholmod_common cm;
+    cholmod_factor *L;
+    double *r, *z, *q, *d, *dinv; /* PCG work */
+    double *lval;    /* IC(0) factor on the lower pattern (positions as in val) */
+    int *diagpos;    /* position of the diagonal in each row */
+    size_t lcap;
+    size_t isolated; /* particles of the last assembly set to p = 0 as detached drops */
+};
+
+/* Groups of unknowns with no Dirichlet contact and no compressibility make the
+ * matrix singular. Up to this many lattice supports' worth of particles they are
+ * treated as a detached drop (p = 0); larger ones are a closed region (error). */
+#define FMPS_ISOLATED_MAX_SUPPORTS 2.0
+#define FMPS_CHOLMOD_MAX_RESIDUAL 1e-6
+
+mps_status fmps_ppe_create(fmps_ppe **out, const fmps_opts *o, mps_err *e)
+{
+    fmps_ppe *s = mps_alloc(sizeof *s);
+    if (!s)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE)");
+    s->o = *o;
+    if (o->solver == FMPS_SOLVER_CHOLMOD) {
+        cholmod_start(&s->cm);
+        s->cm.nmethods = 1; /* AMD only: the analysis is redone whenever the pattern changes */
+        s->cm.method[0].ordering = CHOLMOD_AMD;
+        s->cm.postorder = 1;
+        s->cm.print = 0;
+    }
+    *out = s;
+    return MPS_OK;
+}
+
+static void free_arrays(fmps_ppe *s)
+{
+    mps_free(s->unk);
+    mps_free(s->part);
+    mps_free(s->colp);
+    mps_free(s->rowi);
+    mps_free(s->val);
+    mps_free(s->b);
+    mps_free(s->x);
+    mps_free(s->comp);
+    mps_free(s->prev_colp);
+    mps_free(s->prev_rowi);
+    mps_free(s->r);
+    mps_free(s->z);
+    mps_free(s->q);
+    mps_free(s->d);
+    mps_free(s->dinv);
+    mps_free(s->lval);
+    mps_free(s->diagpos);
+}
+
+void fmps_ppe_destroy(fmps_ppe **p)
+{
+    if (!p || !*p)
+        return;
+    fmps_ppe *s = *p;
+    if (s->o.solver == FMPS_SOLVER_CHOLMOD) {
+        if (s->L)
+            cholmod_free_factor(&s->L, &s->cm);
+        cholmod_finish(&s->cm);
+    }
+    free_arrays(s);
+    mps_free(s);
+    *p = NULL;
+}
+
+static mps_status ensure_n(fmps_ppe *s, size_t n, mps_err *e)
+{
+    if (n <= s->n_cap)
+        return MPS_OK;
+    void **arrs[] = {(void **)&s->unk, (void **)&s->part, (void **)&s->comp};
+    size_t sizes[] = {sizeof(mps_index), sizeof(mps_index), sizeof(int)};
+    for (int k = 0; k < 3; k++) {
+        mps_free(*arrs[k]);
+        *arrs[k] = mps_alloc(n * sizes[k] + 8);
+        if (!*arrs[k])
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE, %zu particles)", n);
+    }
+    double **dv[] = {&s->b, &s->x, &s->r, &s->z, &s->q, &s->d, &s->dinv};
+    for (int k = 0; k < 7; k++) {
+        mps_free(*dv[k]);
+        *dv[k] = mps_alloc(n * sizeof(double) + 8);
+        if (!*dv[k])
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE, %zu particles)", n);
+    }
+    mps_free(s->colp);
+    s->colp = mps_alloc((n + 1) * sizeof(int));
+    if (!s->colp)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE)");
+    s->n_cap = n;
+    return MPS_OK;
+}
+
+static mps_status ensure_nnz(fmps_ppe *s, size_t nnz, mps_err *e)
+{
+    if (nnz <= s->nnz_cap)
+        return MPS_OK;
+    size_t cap = nnz + nnz / 4 + 16;
+    mps_free(s->rowi);
+    mps_free(s->val);
+    s->rowi = mps_alloc(cap * sizeof(int));
+    s->val = mps_alloc(cap * sizeof(double));
+    if (!s->rowi || !s->val)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE, %zu non-zeros)", nnz);
+    s->nnz_cap = cap;
+    return MPS_OK;
+}
+
+/* Pair coefficient a_ij of the scaled Laplacian, 0 outside the support. */
+static double pair_coef(const fmps_opts *o, const fmps_view *v, size_t i, size_t j)
+{
+    mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+    mps_real dij = fmps_dij(v, i, j), re = o->re_ratio * dij, r = sqrt(dx * dx + dy * dy);
+    if (r >= re)
+        return 0.0;
+    return o->lap_k1 / (dij * dij) * fmps_lap_weight(o, fmax(r, 1e-3 * dij), re);
+}
+
+/* Pair inside the support (where a_ij > 0): a squared-distance test, without the kernel. */
+static bool in_support(const fmps_opts *o, const fmps_view *v, size_t i, size_t j)
+{
+    mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+    mps_real re = o->re_ratio * fmps_dij(v, i, j);
+    return dx * dx + dy * dy < re * re;
+}
+
+/* Free surface (Dirichlet p = 0): n* < beta n0, confirmed by the auxiliary
+ * criterion "fewer neighbours than fs_count_ratio N0" (0: not used). The count
+ * only changes when a neighbour leaves the support, so an interior particle
+ * whose density dips a few percent (compression waves, density drift) is not
+ * mistaken for a surface one — which would pin p = 0 inside the fluid and make
+ * the whole pressure field collapse for a step. Splashes and isolated particles
+ * fail both tests; detached groups are handled by detach_isolated(). */
+static void flag_free_surface(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, int32_t *fs)
+{
+#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        fs[i] = 0;
+        if (!fmps_carries_pressure(v->role[i]))
+            continue;
+        bool sparse = o->fs_count_ratio <= 0.0 || in->count[i] < o->fs_count_ratio * o->n0_count;
+        if (in->nd[i] < o->beta_fs * o->n0 && sparse)
+            fs[i] = 1;
+    }
+}
+
+/* Groups of unknowns without Dirichlet contact (see FMPS_ISOLATED_MAX_SUPPORTS). */
+static mps_status detach_isolated(fmps_ppe *s, const fmps_view *v, int32_t *fs, size_t *n_isolated,
+                                  mps_err *e)
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    int *stack = s->comp; /* comp doubles as the visit stack; visit marks go in unk */
+    size_t n = v->n;
+    *n_isolated = 0;
+    for (size_t i = 0; i < n; i++)
+        s->unk[i] = (fmps_carries_pressure(v->role[i]) && !fs[i]) ? -1 : -2; /* -1 unvisited unknown */
+    for (size_t seed = 0; seed < n; seed++) {
+        if (s->unk[seed] != -1)
+            continue;
+        size_t top = 0, size = 0, first = 0;
+        bool touches = false;
+        stack[top++] = (int)seed;
+        s->unk[seed] = -3; /* visited in this group */
+        /* The group's members are recorded in part[] for a possible relabel. */
+        while (top > 0) {
+            size_t i = (size_t)stack[--top];
+            s->part[first + size++] = (mps_index)i;
+            for (mps_index k = st[i]; k < st[i + 1]; k++) {
+                size_t j = (size_t)ix[k];
+                if (!fmps_carries_pressure(v->role[j]) || !in_support(&s->o, v, i, j))
+                    continue;
+                if (fs[j])
+                    touches = true;
+                else if (s->unk[j] == -1) {
+                    s->unk[j] = -3;
+                    stack[top++] = (int)j;
+                }
+            }
+        }
+        for (size_t k = 0; k < size; k++)
+            s->unk[s->part[k]] = -4; /* done */
+        if (touches || s->o.sound_speed > 0.0)
+            continue;
+        if ((double)size > FMPS_ISOLATED_MAX_SUPPORTS * s->o.n0_count)
+            return mps_err_set(e, MPS_ERR_NUMERIC,
+                               "fluid.mps: %zu particles around particle index %zu form a closed region "
+                               "with no free surface: the pressure Poisson equation is singular. Give "
+                               "[fluid] sound_speed > 0 (artificial compressibility) for closed tanks",
+                               size, (size_t)s->part[0]);
+        for (size_t k = 0; k < size; k++)
+            fs[s->part[k]] = 1;
+        *n_isolated += size;
+    }
+    return MPS_OK;
+}
+
+/* b_i of the scaled Eq. 4 (see the file comment for the sign convention). */
+static double source_term(const fmps_opts *o, const fmps_ppe_in *in, size_t i)
+{
+    double dt = in->dt, rho = o->rho, n0 = o->n0, b;
+    if (o->source == FMPS_SOURCE_HS)
+        b = rho / (dt * o->n0_div) * in->dndt[i]; /* -(rho/dt) * (-(1/n0) Dn/Dt*), n0 normalised on the lattice */
+    else
+        b = o->source_relax * rho * (in->nd[i] - n0) / (n0 * dt * dt);
+    if (o->ecs) {
+        /* A_ECS of Eq. 4: alpha = |n^k - n0|/n0, beta = |dt/n0 (Dn/Dt)^k| */
+        double dev = (in->nd_k[i] - n0) / n0, dndt = in->dndt_k[i];
+        double alpha = fabs(dev), beta = fabs(dt / n0 * dndt);
+        b += rho / dt * (alpha / n0 * dndt + beta / dt * dev);
+    }
+    if (o->sound_speed > 0.0 && in->p_prev)
+        b += in->p_prev[i] / (o->sound_speed * o->sound_speed * dt * dt);
+    return b;
+}
+
+mps_status fmps_ppe_assemble(fmps_ppe *s, const fmps_view *v, const fmps_ppe_in *in, int32_t *fs, mps_err *e)
+{
+    const fmps_opts *o = &s->o;
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    size_t n = v->n, nisol = 0;
+    MPS_TRY(ensure_n(s, n, e));
+    flag_free_surface(o, v, in, fs);
+    MPS_TRY(detach_isolated(s, v, fs, &nisol, e));
+    s->isolated = nisol;
+    size_t nu = 0;
+    for (size_t i = 0; i < n; i++) {
+        s->unk[i] = (fmps_carries_pressure(v->role[i]) && !fs[i]) ? (mps_index)nu : -1;
+        if (s->unk[i] >= 0)
+            s->part[nu++] = (mps_index)i;
+    }
+    s->nu = nu;
+    /* Row counts (the matrix is symmetric: rows = columns). */
+#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
+    for (size_t u = 0; u < nu; u++) {
+        size_t i = (size_t)s->part[u];
+        int c = 1;
+        for (mps_index k = st[i]; k < st[i + 1]; k++) {
+            size_t j = (size_t)ix[k];
+            if (s->unk[j] >= 0 && in_support(o, v, i, j))
+                c++;
+        }
+        s->colp[u + 1] = c;
+    }
+    s->colp[0] = 0;
+    for (size_t u = 0; u < nu; u++)
+        s->colp[u + 1] += s->colp[u];
+    s->nnz = (size_t)s->colp[nu];
+    MPS_TRY(ensure_nnz(s, s->nnz, e));
+    double kappa = o->sound_speed > 0.0 ? 1.0 / (o->sound_speed * o->sound_speed * in->dt * in->dt) : 0.0;
+#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
+    for (size_t u = 0; u < nu; u++) {
+        size_t i = (size_t)s->part[u];
+        int pos = s->colp[u], dpos = -1;
+        double diag = kappa;
+        /* entries in increasing row order: the neighbour list is sorted and the
+         * numbering is monotone, so the diagonal is inserted in place */
+        for (mps_index k = st[i]; k <= st[i + 1]; k++) {
+            size_t j = k < st[i + 1] ? (size_t)ix[k] : n;
+            if (dpos < 0 && j > i) {
+                dpos = pos;
+                s->rowi[pos++] = (int)u;
+            }
+            if (j >= n || !fmps_carries_pressure(v->role[j]))
+                continue;
+            if (!in_support(o, v, i, j)) /* the same test as the row count */
+                continue;
+            double a = pair_coef(o, v, i, j);
+            diag += a;
+            if (s->unk[j] >= 0) {
+                s->rowi[pos] = (int)s->unk[j];
+                s->val[pos++] = -a;
+            }
+        }
+        s->val[dpos] = diag;
+        s->b[u] = source_term(o, in, i);
+    }
+    return MPS_OK;
+}
+
+/* ---- solvers ------------------------------------------------------------ */
+#define FMPS_DOT_CHUNK 4096
+
+double fmps_dot(const double *a, const double *b, size_t n)
+{
+    size_t nc = (n + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK;
+    double part[256], total = 0.0;
+    for (size_t c0 = 0; c0 < nc; c0 += 256) {
+        size_t c1 = c0 + 256 < nc ? c0 + 256 : nc;
+#pragma omp parallel for schedule(static) if (n > 4 * FMPS_PAR_MIN)
+        for (size_t c = c0; c < c1; c++) {
+            size_t lo = c * FMPS_DOT_CHUNK, hi = lo + FMPS_DOT_CHUNK < n ? lo + FMPS_DOT_CHUNK : n;
+            double sum = 0.0;
+            for (size_t k = lo; k < hi; k++)
+                sum += a[k] * b[k];
+            part[c - c0] = sum;
+        }
+        for (size_t c = c0; c < c1; c++) /* fixed order: same result for any thread count */
+            total += part[c - c0];
+    }
+    return total;
+}
+
+static void matvec(const fmps_ppe *s, const double *x, double *y)
+{
+#pragma omp parallel for schedule(static) if (s->nu > FMPS_PAR_MIN)
+    for (size_t u = 0; u < s->nu; u++) {
+        double sum = 0.0;
+        for (int k = s->colp[u]; k < s->colp[u + 1]; k++)
+            sum += s->val[k] * x[s->rowi[k]];
+        y[u] = sum;
+    }
+}
+
+static double residual_norm(fmps_ppe *s, const double *x)
+{
+    matvec(s, x, s->q);
+    for (size_t u = 0; u < s->nu; u++)
+        s->q[u] -= s->b[u];
+    double bn = sqrt(fmps_dot(s->b, s->b, s->nu)), rn = sqrt(fmps_dot(s->q, s->q, s->nu));
+    return bn > 0 ? rn / bn : rn;
+}
+
+static bool same_pattern(const fmps_ppe *s)
+{
+    return s->L && s->prev_nu == s->nu && s->prev_nnz == s->nnz &&
+           memcmp(s->prev_colp, s->colp, (s->nu + 1) * sizeof(int)) == 0 &&
+           memcmp(s->prev_rowi, s->rowi, s->nnz * sizeof(int)) == 0;
+}
+
+static mps_status remember_pattern(fmps_ppe *s, mps_err *e)
+{
+    if (s->prev_cap < s->nnz || !s->prev_colp || s->prev_nu < s->nu) {
+        size_t cap = s->nnz + s->nnz / 4 + 16, ncap = s->n_cap + 1;
+        mps_free(s->prev_rowi);
+        mps_free(s->prev_colp);
+        s->prev_rowi = mps_alloc(cap * sizeof(int));
+        s->prev_colp = mps_alloc(ncap * sizeof(int));
+        if (!s->prev_rowi || !s->prev_colp)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE pattern)");
+        s->prev_cap = cap;
+    }
+    memcpy(s->prev_colp, s->colp, (s->nu + 1) * sizeof(int));
+    memcpy(s->prev_rowi, s->rowi, s->nnz * sizeof(int));
+    s->prev_nu = s->nu;
+    s->prev_nnz = s->nnz;
+    return MPS_OK;
+}
+
+static mps_status solve_cholmod(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
+{
+    cholmod_sparse A = {0};
+    A.nrow = A.ncol = s->nu;
+    A.nzmax = s->nnz;
+    A.p = s->colp;
+    A.i = s->rowi;
+    A.x = s->val;
+    A.stype = -1; /* symmetric, lower part used (the full matrix is stored for PCG) */
+    A.itype = CHOLMOD_INT;
+    A.xtype = CHOLMOD_REAL;
+    A.dtype = CHOLMOD_DOUBLE;
+    A.sorted = 1;
+    A.packed = 1;
+    st->reused_symbolic = same_pattern(s);
+    if (!st->reused_symbolic) {
+        if (s->L)
+            cholmod_free_factor(&s->L, &s->cm);
+        s->L = cholmod_analyze(&A, &s->cm);
+        if (!s->L)
+            return mps_err_set(e, MPS_ERR_NUMERIC, "fluid.mps: CHOLMOD analysis failed (status %d)", s->cm.status);
+        MPS_TRY(remember_pattern(s, e));
+    }
+    if (!cholmod_factorize(&A, s->L, &s->cm) || s->cm.status == CHOLMOD_NOT_POSDEF || s->L->minor < s->L->n)
+        return mps_err_set(e, MPS_ERR_NUMERIC,
+                           "fluid.mps: CHOLMOD: PPE matrix not positive definite (column %zu of %zu, status %d)",
+                           (size_t)s->L->minor, s->nu, s->cm.status);
+    cholmod_dense B = {0};
+    B.nrow = B.d = B.nzmax = s->nu;
+    B.ncol = 1;
+    B.x = s->b;
+    B.xtype = CHOLMOD_REAL;
+    B.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense *X = cholmod_solve(CHOLMOD_A, s->L, &B, &s->cm);
+    if (!X)
+        return mps_err_set(e, MPS_ERR_NUMERIC, "fluid.mps: CHOLMOD solve failed (status %d)", s->cm.status);
+    memcpy(s->x, X->x, s->nu * sizeof(double));
+    cholmod_free_dense(&X, &s->cm);
+    st->iterations = 1;
+    st->residual = residual_norm(s, s->x);
+    if (!(st->residual <= FMPS_CHOLMOD_MAX_RESIDUAL))
+        return mps_err_set(e, MPS_ERR_NUMERIC, "fluid.mps: CHOLMOD solution has relative residual %.3g (> %g)",
+                           st->residual, FMPS_CHOLMOD_MAX_RESIDUAL);
+    return MPS_OK;
+}
+
+/* Symmetric Gauss-Seidel preconditioner z = M^-1 r, M = (D + L) D^-1 (D + U):
+ * a forward and a backward sweep over the rows (serial, hence thread-count
+ * independent); about 2-3 times fewer CG iterations than Jacobi on the PPE. */
+static void precond_sgs(const fmps_ppe *s, const double *r, double *z)
+{
+    const double *dinv = s->dinv;
+    for (size_t u = 0; u < s->nu; u++) {
+        double acc = r[u];
+        for (int k = s->colp[u]; k < s->colp[u + 1] && (size_t)s->rowi[k] < u; k++)
+            acc -= s->val[k] * z[s->rowi[k]];
+        z[u] = acc * dinv[u];
+    }
+    for (size_t u = 0; u < s->nu; u++)
+        z[u] /= dinv[u]; /* times D */
+    for (size_t u = s->nu; u-- > 0;) {
+        double acc = z[u];
+        for (int k = s->colp[u + 1] - 1; k >= s->colp[u] && (size_t)s->rowi[k] > u; k--)
+            acc -= s->val[k] * z[s->rowi[k]];
+        z[u] = acc * dinv[u];
+    }
+}
+
+/* Incomplete Cholesky IC(0) on the lower pattern: L L^T ~ A. The PPE matrix is
+ * an M-matrix, for which IC(0) has positive pivots; a non-positive one still falls
+ * back to symmetric Gauss-Seidel for that step. */
+static mps_status ic0_factor(fmps_ppe *s, bool *ok, mps_err *e)
+{
+    if (s->lcap < s->nnz_cap || !s->diagpos) {
+        mps_free(s->lval);
+        mps_free(s->diagpos);
+        s->lval = mps_alloc(s->nnz_cap * sizeof(double));
+        s->diagpos = mps_alloc((s->n_cap + 1) * sizeof(int));
+        if (!s->lval || !s->diagpos)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (IC(0))");
+        s->lcap = s->nnz_cap;
+    }
+    const int *cp = s->colp, *ri = s->rowi;
+    double *L = s->lval;
+    for (size_t u = 0; u < s->nu; u++) {
+        int k = cp[u];
+        while ((size_t)ri[k] < u)
+            k++;
+        s->diagpos[u] = k;
+    }
+    *ok = true;
+    for (size_t u = 0; u < s->nu; u++) {
+        int du = s->diagpos[u];
+        double dsum = s->val[du];
+        for (int k = cp[u]; k < du; k++) {
+            size_t c = (size_t)ri[k];
+            double sum = s->val[k];
+            int i1 = cp[u], i2 = cp[c], e2 = s->diagpos[c];
+            while (i1 < k && i2 < e2) { /* sum over common columns < c of rows u and c */
+                if (ri[i1] == ri[i2])
+                    sum -= L[i1++] * L[i2++];
+                else if (ri[i1] < ri[i2])
+                    i1++;
+                else
+                    i2++;
+            }
+            L[k] = sum / L[e2];
+            dsum -= L[k] * L[k];
+        }
+        if (!(dsum > 0.0)) {
+            *ok = false;
+            return MPS_OK;
+        }
+        L[du] = sqrt(dsum);
+    }
+    return MPS_OK;
+}
+
+static void precond_ic0(const fmps_ppe *s, const double *r, double *z)
+{
+    const int *cp = s->colp, *ri = s->rowi, *dp = s->diagpos;
+    const double *L = s->lval;
+    for (size_t u = 0; u < s->nu; u++) { /* L y = r */
+        double acc = r[u];
+        for (int k = cp[u]; k < dp[u]; k++)
+            acc -= L[k] * z[ri[k]];
+        z[u] = acc / L[dp[u]];
+    }
+    for (size_t v = s->nu; v-- > 0;) { /* L^T z = y */
+        z[v] /= L[dp[v]];
+        for (int k = cp[v]; k < dp[v]; k++)
+            z[ri[k]] -= L[k] * z[v];
+    }
+}
+
+static void precond(const fmps_ppe *s, bool ic0, const double *r, double *z)
+{
+    if (ic0)
+        precond_ic0(s, r, z);
+    else
+        precond_sgs(s, r, z);
+}
+
+/* Conjugate gradients preconditioned by IC(0) or symmetric Gauss-Seidel, warm-started
+ * from x. Converged when ||b - A x|| <= pcg_tol ||b||. */
+static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
+{
+    size_t nu = s->nu;
+    double *x = s->x, *r = s->r, *z = s->z, *d = s->d, *q = s->q, *dinv = s->dinv;
+#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
+    for (size_t u = 0; u < nu; u++)
+        for (int k = s->colp[u]; k < s->colp[u + 1]; k++)
+            if ((size_t)s->rowi[k] == u)
+                dinv[u] = 1.0 / s->val[k];
+    bool ic0 = false;
+    if (s->o.pcg_precond == FMPS_PRECOND_IC0)
+        MPS_TRY(ic0_factor(s, &ic0, e));
+    double bn = sqrt(fmps_dot(s->b, s->b, nu));
+    st->iterations = 0;
+    if (bn == 0.0) {
+        memset(x, 0, nu * sizeof(double));
+        st->residual = 0.0;
+        return MPS_OK;
+    }
+    matvec(s, x, q);
+    for (size_t u = 0; u < nu; u++)
+        r[u] = s->b[u] - q[u];
+    precond(s, ic0, r, z);
+    memcpy(d, z, nu * sizeof(double));
+    double rz = fmps_dot(r, z, nu), rn = sqrt(fmps_dot(r, r, nu)), tol = s->o.pcg_tol * bn;
+    long it = 0;
+    while (rn > tol && it < s->o.pcg_maxiter) {
+        matvec(s, d, q);
+        double dq = fmps_dot(d, q, nu);
+        if (!(dq > 0.0))
+            return mps_err_set(e, MPS_ERR_NUMERIC,
+                               "fluid.mps: PCG breakdown at iteration %ld (d.Ad = %g): PPE matrix not positive definite",
+                               it, dq);
+        double alpha = rz / dq;
+#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
+        for (size_t u = 0; u < nu; u++) {
+            x[u] += alpha * d[u];
+            r[u] -= alpha * q[u];
+        }
+        precond(s, ic0, r, z);
+        double rz1 = fmps_dot(r, z, nu), bet = rz1 / rz;
+        rz = rz1;
+#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
+        for (size_t u = 0; u < nu; u++)
+            d[u] = z[u] + bet * d[u];
+        rn = sqrt(fmps_dot(r, r, nu));
+        it++;
+    }
+    st->iterations = it;
+    st->residual = residual_norm(s, x);
+    if (!(rn <= tol) || !isfinite(st->residual))
+        return mps_err_set(e, MPS_ERR_NUMERIC,
+                           "fluid.mps: PCG did not converge: relative residual %.3g after %ld iterations "
+                           "(pcg_tol %g, pcg_maxiter %ld). Raise [fluid] pcg_maxiter or use ppe_solver = cholmod",
+                           st->residual, it, s->o.pcg_tol, s->o.pcg_maxiter);
+    return MPS_OK;
+}
+
+mps_status fmps_ppe_solve(fmps_ppe *s, const fmps_view *v, mps_real *p, fmps_ppe_stats *st, mps_err *e)
+{
+    memset(st, 0, sizeof *st);
+    st->unknowns = s->nu;
+    st->nnz = s->nnz;
+    st->isolated = s->isolated;
+    for (size_t u = 0; u < s->nu; u++)
+        s->x[u] = p[s->part[u]]; /* warm start (PCG) */
+    if (s->nu > 0) {
+        if (s->o.solver == FMPS_SOLVER_CHOLMOD)
+            MPS_TRY(solve_cholmod(s, st, e));
+        else
+            MPS_TRY(solve_pcg(s, st, e));
+    }
+    size_t ndir = 0;
+    for (size_t i = 0; i < v->n; i++) {
+        if (s->unk[i] >= 0)
+            p[i] = s->x[s->unk[i]];
+        else {
+            ndir += fmps_carries_pressure(v->role[i]);
+            p[i] = 0.0;
+        }
+    }
+    st->dirichlet = ndir;
+    return MPS_OK;
+}

@@ -1,0 +1,352 @@
+/* Unit test of the fluid.mps numerics without the run loop.
+ *  1. PPE Laplacian (standard, HL; both kernels) is exact for p = x^2 + y^2 on a lattice.
+ *  2. Standard gradient is exact for linear p on a full lattice; GC also at a
+ *     particle with neighbours on one side only (the standard one is not).
+ *  3. PPE: CHOLMOD and PCG give the same solution, and the discrete solution of
+ *     -lap p = f converges to the manufactured one as d0 shrinks.
+ *  4. A small hydrostatic tank, stepped with the plugin's own operators, gives
+ *     p = rho g (H - y) at the bottom. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmps.h"
+
+static int failures;
+#define CHECK(cond, ...)                            \
+    do {                                            \
+        if (!(cond)) {                              \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__); \
+            printf(__VA_ARGS__);                    \
+            printf("\n");                           \
+            failures++;                             \
+        }                                           \
+    } while (0)
+
+typedef struct cloud {
+    size_t n, cap;
+    mps_real *pos, *vel, *acc, *diam, *mass;
+    int32_t *role;
+    mps_nlist nl;
+} cloud;
+
+static void cloud_add(cloud *c, mps_real x, mps_real y, mps_real d, int role)
+{
+    if (c->n == c->cap) {
+        c->cap = c->cap ? 2 * c->cap : 256;
+        c->pos = realloc(c->pos, 2 * c->cap * sizeof(mps_real));
+        c->vel = realloc(c->vel, 2 * c->cap * sizeof(mps_real));
+        c->acc = realloc(c->acc, 2 * c->cap * sizeof(mps_real));
+        c->diam = realloc(c->diam, c->cap * sizeof(mps_real));
+        c->mass = realloc(c->mass, c->cap * sizeof(mps_real));
+        c->role = realloc(c->role, c->cap * sizeof(int32_t));
+    }
+    size_t i = c->n++;
+    c->pos[2 * i] = x;
+    c->pos[2 * i + 1] = y;
+    c->vel[2 * i] = c->vel[2 * i + 1] = c->acc[2 * i] = c->acc[2 * i + 1] = 0.0;
+    c->diam[i] = d;
+    c->mass[i] = 1000.0 * d * d;
+    c->role[i] = role;
+}
+
+static void cloud_free(cloud *c)
+{
+    free(c->pos);
+    free(c->vel);
+    free(c->acc);
+    free(c->diam);
+    free(c->mass);
+    free(c->role);
+    mps_nlist_free(&c->nl);
+}
+
+static fmps_view cloud_view(cloud *c, const fmps_opts *o)
+{
+    mps_err e = {0};
+    mps_real dmax = 0;
+    for (size_t i = 0; i < c->n; i++)
+        dmax = fmax(dmax, c->diam[i]);
+    mps_nlist_build(&c->nl, c->pos, c->n, NULL, o->re_ratio * dmax, &e);
+    return (fmps_view){.n = c->n, .pos = c->pos, .vel = c->vel, .acc = c->acc, .diam = c->diam,
+                       .mass = c->mass, .role = c->role, .nl = &c->nl};
+}
+
+static fmps_opts base_opts(mps_kernel k, int lap, int grad)
+{
+    fmps_opts o = {.kernel = k, .re_ratio = 3.1, .laplacian = lap, .gradient = grad, .source = FMPS_SOURCE_HS,
+                   .rho = 1000.0, .beta_fs = 0.97, .fs_count_ratio = 0.85, .pcg_tol = 1e-12,
+                   .pcg_maxiter = 20000, .alpha_ds = 0.9, .nu = 1e-6, .source_relax = 1.0};
+    mps_err e = {0};
+    if (fmps_opts_lattice(&o, &e) != MPS_OK)
+        printf("lattice: %s\n", e.msg);
+    return o;
+}
+
+/* Square lattice of m x m particles of spacing d, index of the centre one in *centre. */
+static void lattice(cloud *c, int m, mps_real d, size_t *centre)
+{
+    for (int a = 0; a < m; a++)
+        for (int b = 0; b < m; b++) {
+            if (a == m / 2 && b == m / 2)
+                *centre = c->n;
+            cloud_add(c, a * d, b * d, d, MPS_ROLE_FLUID);
+        }
+}
+
+static void test_laplacian(void)
+{
+    for (int k = 0; k < 2; k++)
+        for (int lap = 0; lap < 2; lap++) {
+            fmps_opts o = base_opts(k ? MPS_KERNEL_MPS : MPS_KERNEL_WENDLAND, lap, 0);
+            cloud c = {0};
+            size_t ic = 0;
+            mps_real d = 0.01;
+            lattice(&c, 11, d, &ic);
+            fmps_view v = cloud_view(&c, &o);
+            /* lap(x^2 + y^2) = 4 (2 D); sum a_ij (p_j - p_i) on the lattice */
+            double s = 0;
+            for (mps_index q = v.nl->start[ic]; q < v.nl->start[ic + 1]; q++) {
+                size_t j = (size_t)v.nl->idx[q];
+                mps_real dx = c.pos[2 * j] - c.pos[2 * ic], dy = c.pos[2 * j + 1] - c.pos[2 * ic + 1];
+                mps_real r = sqrt(dx * dx + dy * dy), re = o.re_ratio * d;
+                if (r < re)
+                    s += o.lap_k1 / (d * d) * fmps_lap_weight(&o, r, re) * (dx * dx + dy * dy);
+            }
+            /* exact up to round-off: the constant is fixed on this very lattice */
+            CHECK(fabs(s - 4.0) < 1e-9, "kernel %d laplacian %d: lap(r^2) = %.12g, want 4", k, lap, s);
+            CHECK(fabs(o.n0 - mps_kernel_n0(o.kernel, 3.1, 1.0)) < 1e-12 * o.n0, "n0 %g vs core %g", o.n0,
+                  mps_kernel_n0(o.kernel, 3.1, 1.0));
+            cloud_free(&c);
+        }
+}
+
+static void test_gradient(void)
+{
+    const mps_real gx = 3.0, gy = -2.0, d = 0.01;
+    for (int grad = 0; grad < 2; grad++) {
+        fmps_opts o = base_opts(MPS_KERNEL_WENDLAND, 0, grad);
+        cloud c = {0};
+        size_t ic = 0;
+        lattice(&c, 11, d, &ic);
+        fmps_view v = cloud_view(&c, &o);
+        mps_real *p = calloc(c.n, sizeof *p);
+        for (size_t i = 0; i < c.n; i++)
+            p[i] = 100.0 + gx * c.pos[2 * i] + gy * c.pos[2 * i + 1];
+        mps_real g[2];
+        fmps_grad_p(&o, &v, p, ic, g);
+        /* square-lattice symmetry makes both models exact for linear p (round-off only) */
+        CHECK(fabs(g[0] - gx) < 1e-9 && fabs(g[1] - gy) < 1e-9, "grad %d interior: (%g, %g)", grad, g[0], g[1]);
+        /* particle on the left edge, row in the middle: one-sided support */
+        size_t ie = 5;
+        fmps_grad_p(&o, &v, p, ie, g);
+        if (grad == FMPS_GRAD_GC)
+            CHECK(fabs(g[0] - gx) < 1e-9 && fabs(g[1] - gy) < 1e-9, "GC at the edge: (%g, %g)", g[0], g[1]);
+        else /* the standard model halves there: it is known to be inconsistent at boundaries */
+            CHECK(fabs(g[0] - gx) > 0.1 * fabs(gx), "standard gradient unexpectedly exact at the edge: %g", g[0]);
+        free(p);
+        cloud_free(&c);
+    }
+}
+
+/* -lap p = f on [0,1]^2, p = sin(pi x) sin(pi y); the band of particles outside is Dirichlet (n = 0). */
+static double manufactured(fmps_opts *o, int m, int solver, mps_real *out_p, size_t *n_out)
+{
+    mps_real d = 1.0 / m;
+    cloud c = {0};
+    int band = 4;
+    for (int a = -band; a <= m + band; a++)
+        for (int b = -band; b <= m + band; b++)
+            cloud_add(&c, a * d, b * d, d, MPS_ROLE_FLUID);
+    fmps_view v = cloud_view(&c, o);
+    mps_real *nd = calloc(c.n, sizeof *nd), *cnt = calloc(c.n, sizeof *cnt), *src = calloc(c.n, sizeof *src);
+    mps_real *p = calloc(c.n, sizeof *p);
+    int32_t *fs = calloc(c.n, sizeof *fs);
+    mps_real dt = 1e-3;
+    for (size_t i = 0; i < c.n; i++) {
+        mps_real x = c.pos[2 * i], y = c.pos[2 * i + 1];
+        bool inside = x > 0.5 * d && x < 1 - 0.5 * d && y > 0.5 * d && y < 1 - 0.5 * d;
+        nd[i] = inside ? o->n0 : 0.0;
+        cnt[i] = inside ? o->n0_count : 0.0;
+        /* b = rho/(dt n0_div) Dn/Dt must equal f = 2 pi^2 sin sin */
+        src[i] = 2 * M_PI * M_PI * sin(M_PI * x) * sin(M_PI * y) * dt * o->n0_div / o->rho;
+    }
+    o->solver = solver;
+    fmps_ppe *s = NULL;
+    mps_err e = {0};
+    fmps_ppe_in in = {.dt = dt, .nd = nd, .count = cnt, .dndt = src};
+    fmps_ppe_stats st;
+    fmps_ppe_create(&s, o, &e);
+    mps_status rc = fmps_ppe_assemble(s, &v, &in, fs, &e);
+    if (rc == MPS_OK)
+        rc = fmps_ppe_solve(s, &v, p, &st, &e);
+    CHECK(rc == MPS_OK, "PPE solve: %s", e.msg);
+    double err = 0;
+    for (size_t i = 0; i < c.n; i++) {
+        mps_real x = c.pos[2 * i], y = c.pos[2 * i + 1];
+        err = fmax(err, fabs(p[i] - (fs[i] ? 0.0 : sin(M_PI * x) * sin(M_PI * y))));
+    }
+    if (out_p)
+        memcpy(out_p, p, c.n * sizeof *p);
+    if (n_out)
+        *n_out = c.n;
+    fmps_ppe_destroy(&s);
+    free(nd);
+    free(cnt);
+    free(src);
+    free(p);
+    free(fs);
+    cloud_free(&c);
+    return err;
+}
+
+static void test_ppe(void)
+{
+    for (int lap = 0; lap < 2; lap++) {
+        fmps_opts o = base_opts(MPS_KERNEL_WENDLAND, lap, 0);
+        size_t n1 = 0, n2 = 0;
+        mps_real *p1 = calloc(40000, sizeof *p1), *p2 = calloc(40000, sizeof *p2);
+        double e20 = manufactured(&o, 20, FMPS_SOLVER_CHOLMOD, p1, &n1);
+        double e20p = manufactured(&o, 20, FMPS_SOLVER_PCG, p2, &n2);
+        double diff = 0;
+        for (size_t i = 0; i < n1; i++)
+            diff = fmax(diff, fabs(p1[i] - p2[i]));
+        /* both solve the same SPD system; PCG to 1e-12 relative residual, cond ~ 1e3 */
+        CHECK(n1 == n2 && diff < 1e-7, "lap %d: CHOLMOD vs PCG differ by %g", lap, diff);
+        double e40 = manufactured(&o, 40, FMPS_SOLVER_CHOLMOD, NULL, NULL);
+        printf("laplacian %s: max error %.4g (d0 = 1/20), %.4g (1/40), pcg-cholmod %.2g\n", lap ? "HL" : "standard",
+               e20, e40, diff);
+        /* the Dirichlet band sits half a spacing off the true boundary: first order, so
+         * halving d0 must at least cut the error by a third */
+        CHECK(e40 < 0.67 * e20 && e20 < 0.2, "lap %d: no convergence (%g -> %g)", lap, e20, e40);
+        (void)e20p;
+        free(p1);
+        free(p2);
+    }
+}
+
+/* Hydrostatic tank: nw x nh water particles, one wall layer and 3 dummy layers
+ * (every lattice point within 4 d0 outside the inner region; the first layer is wall). */
+static void build_tank(cloud *c, mps_real d, int nw, int nh, int wall_h)
+{
+    for (int a = 0; a < nw; a++)
+        for (int b = 0; b < nh; b++)
+            cloud_add(c, (a + 0.5) * d, (b + 0.5) * d, d, MPS_ROLE_FLUID);
+    for (int a = -4; a < nw + 4; a++)
+        for (int b = -4; b < wall_h; b++) {
+            if (a >= 0 && a < nw && b >= 0)
+                continue; /* inside */
+            int dx = a < 0 ? -a - 1 : (a >= nw ? a - nw : 0), dy = b < 0 ? -b - 1 : 0;
+            int layer = dx > dy ? dx : dy;
+            cloud_add(c, (a + 0.5) * d, (b + 0.5) * d, d, layer == 0 ? MPS_ROLE_WALL : MPS_ROLE_DUMMY);
+        }
+}
+
+static void test_hydrostatic(int source, int ecs, int lap, int grad, int ds)
+{
+    fmps_opts o = base_opts(MPS_KERNEL_WENDLAND, lap, grad);
+    o.source = source;
+    o.ecs = ecs;
+    o.ds = ds;
+    o.solver = FMPS_SOLVER_CHOLMOD;
+    const mps_real d = 0.025, g = 9.81, H = 0.5;
+    cloud c = {0};
+    build_tank(&c, d, 20, 20, 28);
+    size_t n = c.n;
+    mps_real *p = calloc(n, sizeof *p), *nd = calloc(n, sizeof *nd), *cnt = calloc(n, sizeof *cnt);
+    mps_real *dn = calloc(n, sizeof *dn), *ndk = calloc(n, sizeof *ndk), *dnk = calloc(n, sizeof *dnk);
+    mps_real *posk = calloc(2 * n, sizeof *posk), *work = calloc(2 * n, sizeof *work);
+    int32_t *fs = calloc(n, sizeof *fs);
+    for (size_t i = 0; i < n; i++)
+        if (c.role[i] == MPS_ROLE_FLUID)
+            c.acc[2 * i + 1] = -g;
+    fmps_ppe *s = NULL;
+    mps_err e = {0};
+    fmps_ppe_create(&s, &o, &e);
+    const mps_real dt = 1e-3;
+    double psum = 0, pexact = 0;
+    long nsamp = 0;
+    mps_status rc = MPS_OK;
+    for (int step = 0; step < 1000 && rc == MPS_OK; step++) {
+        fmps_view v = cloud_view(&c, &o);
+        memcpy(posk, c.pos, 2 * n * sizeof(mps_real));
+        fmps_number_density(&o, &v, ndk, NULL);
+        fmps_dndt(&o, &v, dnk);
+        fmps_predict_velocity(&o, &v, dt, work);
+        for (size_t i = 0; i < n; i++)
+            if (c.role[i] == MPS_ROLE_FLUID) {
+                c.pos[2 * i] += dt * c.vel[2 * i];
+                c.pos[2 * i + 1] += dt * c.vel[2 * i + 1];
+            }
+        fmps_number_density(&o, &v, nd, cnt);
+        fmps_dndt(&o, &v, dn);
+        fmps_ppe_in in = {.dt = dt, .nd = nd, .count = cnt, .dndt = dn, .nd_k = ndk, .dndt_k = dnk, .p_prev = p};
+        fmps_ppe_stats st;
+        rc = fmps_ppe_assemble(s, &v, &in, fs, &e);
+        if (rc == MPS_OK)
+            rc = fmps_ppe_solve(s, &v, p, &st, &e);
+        for (size_t i = 0; i < n; i++) {
+            work[2 * i] = work[2 * i + 1] = 0;
+            if (c.role[i] != MPS_ROLE_FLUID)
+                continue;
+            mps_real gr[2];
+            fmps_grad_p(&o, &v, p, i, gr);
+            work[2 * i] = -dt / o.rho * gr[0];
+            work[2 * i + 1] = -dt / o.rho * gr[1];
+        }
+        for (size_t i = 0; i < n; i++)
+            if (c.role[i] == MPS_ROLE_FLUID) {
+                c.vel[2 * i] += work[2 * i];
+                c.vel[2 * i + 1] += work[2 * i + 1];
+                c.pos[2 * i] += dt * work[2 * i];
+                c.pos[2 * i + 1] += dt * work[2 * i + 1];
+                work[2 * i] = work[2 * i + 1] = 0.0;
+            }
+        for (size_t i = 0; i < n && ds; i++) /* DS on the end-of-step positions, as the plugin does */
+            if (c.role[i] == MPS_ROLE_FLUID)
+                fmps_ds_dvel(&o, &v, posk, dt, i, &work[2 * i]);
+        for (size_t i = 0; i < n; i++)
+            if (c.role[i] == MPS_ROLE_FLUID) {
+                c.vel[2 * i] += work[2 * i];
+                c.vel[2 * i + 1] += work[2 * i + 1];
+                c.pos[2 * i] += dt * work[2 * i];
+                c.pos[2 * i + 1] += dt * work[2 * i + 1];
+            }
+        if (step % 250 == 0 && getenv("FMPS_TEST_VERBOSE")) {
+            double pw = 0, pf = 0; int nw = 0, nf = 0;
+            for (size_t i = 0; i < n; i++) {
+                if (fabs(c.pos[2 * i] - 0.25) > 0.1) continue;
+                if (c.role[i] == MPS_ROLE_WALL && c.pos[2 * i + 1] < 0) { pw += p[i] / (1000 * g * (H - c.pos[2 * i + 1])); nw++; }
+                if (c.role[i] == MPS_ROLE_FLUID && c.pos[2 * i + 1] < d) { pf += p[i] / (1000 * g * (H - c.pos[2 * i + 1])); nf++; }
+            }
+            printf("  step %d: floor wall p ratio %.4f, bottom fluid p ratio %.4f\n", step, nw ? pw / nw : 0, nf ? pf / nf : 0);
+        }
+        if (step >= 500) /* settled after 0.5 s (the projection's start-up transient lasts ~0.1 s) */
+            for (size_t i = 0; i < n; i++)
+                if (c.role[i] == MPS_ROLE_WALL && fabs(c.pos[2 * i] - 0.25) < 0.1 && c.pos[2 * i + 1] < 0) {
+                    psum += p[i];
+                    pexact += 1000.0 * g * (H - c.pos[2 * i + 1]);
+                    nsamp++;
+                }
+    }
+    CHECK(rc == MPS_OK, "hydrostatic run failed: %s", e.msg);
+    double ratio = nsamp ? psum / pexact : 0;
+    printf("hydrostatic (source %d ecs %d lap %d grad %d ds %d): mean floor pressure / rho g (H - y) = %.4f\n",
+           source, ecs, lap, grad, ds, ratio);
+    /* the surface of a particle column is defined to +-d0/2: 0.5 d0 / H = 2.5 %, plus noise */
+    CHECK(fabs(ratio - 1.0) < 0.05, "hydrostatic pressure ratio %.4f", ratio);
+    fmps_ppe_destroy(&s);
+    free(p); free(nd); free(cnt); free(dn); free(ndk); free(dnk); free(posk); free(work); free(fs);
+    cloud_free(&c);
+}
+
+int main(void)
+{
+    test_laplacian();
+    test_gradient();
+    test_ppe();
+    test_hydrostatic(FMPS_SOURCE_HS, 1, 1, 1, 1);
+    printf("%s (%d failures)\n", failures ? "FAILED" : "ok", failures);
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,110 @@
+"""Helpers shared by the coupling scene checkers (standard library only)."""
+import csv
+import glob
+import json
+import math
+import os
+import subprocess
+
+import vtp
+
+ROLE_FLUID, ROLE_WALL, ROLE_DUMMY, ROLE_SOLID = 0, 1, 2, 3
+
+
+class Checker:
+    """Collects failures; every check prints what it measured."""
+
+    def __init__(self, mpsfsi):
+        self.mpsfsi = mpsfsi
+        self.failures = []
+
+    def fail(self, msg):
+        print("FAIL: " + msg)
+        self.failures.append(msg)
+
+    def check(self, ok, msg):
+        print(("ok:   " if ok else "FAIL: ") + msg)
+        if not ok:
+            self.failures.append(msg)
+        return ok
+
+    def run(self, scene, out, sets=(), expect=0, timeout=170):
+        cmd = [self.mpsfsi, "run", scene, "--out", out, "--quiet"]
+        for s in sets:
+            cmd += ["--set", s]
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        if r.returncode != expect:
+            self.fail(f"{' '.join(cmd)} exited {r.returncode}, expected {expect}\n{r.stderr[-2000:]}")
+        return r
+
+    def done(self):
+        if self.failures:
+            print(f"{len(self.failures)} failure(s)")
+            return 1
+        print("all checks passed")
+        return 0
+
+
+def probes(out):
+    rows = list(csv.DictReader(open(os.path.join(out, "probes.csv"))))
+    return [{k: float(v) for k, v in r.items()} for r in rows]
+
+
+def summary(out):
+    return json.load(open(os.path.join(out, "summary.json")))
+
+
+def snapshots(out):
+    return sorted(glob.glob(os.path.join(out, "*_[0-9][0-9][0-9][0-9][0-9][0-9].vtp")))
+
+
+def all_finite(rows):
+    return all(math.isfinite(v) for r in rows for v in r.values())
+
+
+def mean_between(rows, key, t0, t1):
+    vals = [r[key] for r in rows if t0 <= r["t"] <= t1]
+    return sum(vals) / len(vals), len(vals)
+
+
+def fluid_inside_solid(arrays, frac, d0):
+    """Fluid particles closer than frac * d0 to a solid particle (cell grid)."""
+    pts, role = arrays["Points"], arrays["role"]
+    h = frac * d0
+    grid = {}
+    for i, p in enumerate(pts):
+        if role[i][0] == ROLE_SOLID:
+            grid.setdefault((int(p[0] // h), int(p[1] // h)), []).append(p)
+    bad = []
+    for i, p in enumerate(pts):
+        if role[i][0] != ROLE_FLUID:
+            continue
+        cx, cy = int(p[0] // h), int(p[1] // h)
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for q in grid.get((cx + dx, cy + dy), ()):
+                    if (p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 < h * h:
+                        bad.append((p[0], p[1]))
+    return bad
+
+
+def wetted_gap(arrays, d0, side_normal, reach):
+    """Mean distance from each wetted surface particle of the structure to its
+    nearest fluid particle. Surface particles: solid particles with no solid
+    neighbour within 1.2 d0 in the side_normal direction; wetted: a fluid
+    particle within 'reach' on that side. A lattice contact gives d0."""
+    pts, role = arrays["Points"], arrays["role"]
+    solid = [p for i, p in enumerate(pts) if role[i][0] == ROLE_SOLID]
+    fluid = [p for i, p in enumerate(pts) if role[i][0] == ROLE_FLUID]
+    nx, ny = side_normal
+    dists = []
+    for s in solid:
+        covered = any(0 < (q[0] - s[0]) * nx + (q[1] - s[1]) * ny < 1.2 * d0 and
+                      abs((q[0] - s[0]) * ny - (q[1] - s[1]) * nx) < 0.5 * d0 for q in solid)
+        if covered:
+            continue
+        best = min((math.hypot(f[0] - s[0], f[1] - s[1]) for f in fluid
+                    if (f[0] - s[0]) * nx + (f[1] - s[1]) * ny > 0), default=math.inf)
+        if best < reach:
+            dists.append(best)
+    return (sum(dists) / len(dists), len(dists)) if dists else (math.inf, 0)
