@@ -16,7 +16,7 @@ for frag in ("numerical failure", "stage SOLID", "step 3", "particle id", "not f
         sys.exit(f"FAIL: diagnosis lacks '{frag}': {r.stderr}")
 s = json.load(open(os.path.join(out, "summary.json")))
 assert s["status"] == "numerical failure" and s["exit_code"] == 1, s["status"]
-good = vtp.read(os.path.join(out, "last_good.vtp"))
+_, good = vtp.read(os.path.join(out, "last_good.vtp"))
 pts, ids = good["Points"], [i[0] for i in good["id"]]
 t = 0.03
 worst = 0.0

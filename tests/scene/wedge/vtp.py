@@ -1,50 +1,6 @@
-"""Reader for the VTP snapshots mpsfsi writes (VTK XML PolyData, appended raw
-encoding, UInt64 block headers; core/src/io_vtp.c) and the .pvd collection.
-Standard library only."""
+"""Re-export of the shared snapshot reader tests/scene/mpsfsi_vtp.py."""
 import os
-import re
-import struct
+import sys
 
-_TYPES = {"Float64": ("d", 8), "Float32": ("f", 4), "Int32": ("i", 4), "Int64": ("q", 8),
-          "UInt8": ("B", 1), "UInt64": ("Q", 8)}
-
-
-def read_vtp(path):
-    """Return (time, arrays): arrays maps a name to a list of tuples (or
-    scalars for one component); 'Points' holds (x, y, z)."""
-    with open(path, "rb") as f:
-        data = f.read()
-    mark = data.index(b"<AppendedData")
-    start = data.index(b"_", mark) + 1
-    head = data[:mark].decode("utf-8", "replace")
-    m = re.search(r'Name="TimeValue"[^>]*>([^<]+)<', head)
-    time = float(m.group(1)) if m else float("nan")
-    arrays = {}
-    for tag in re.finditer(r"<DataArray([^>]*)/>", head):
-        attrs = dict(re.findall(r'(\w+)="([^"]*)"', tag.group(1)))
-        if attrs.get("format") != "appended":
-            continue
-        code, size = _TYPES[attrs["type"]]
-        off = start + int(attrs["offset"])
-        nbytes = struct.unpack_from("<Q", data, off)[0]
-        n = nbytes // size
-        vals = struct.unpack_from("<%d%s" % (n, code), data, off + 8)
-        nc = int(attrs.get("NumberOfComponents", "1"))
-        arrays[attrs["Name"]] = list(vals) if nc == 1 else [vals[i:i + nc] for i in range(0, n, nc)]
-    return time, arrays
-
-
-def read_pvd(path):
-    """Return [(time, vtp_path)] in file order."""
-    with open(path) as f:
-        text = f.read()
-    base = os.path.dirname(path)
-    return [(float(t), os.path.join(base, fn))
-            for t, fn in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text)]
-
-
-def find_pvd(outdir):
-    for fn in sorted(os.listdir(outdir)):
-        if fn.endswith(".pvd"):
-            return os.path.join(outdir, fn)
-    return None
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from mpsfsi_vtp import find_pvd, read, read_pvd, read_vtp  # noqa: E402,F401
