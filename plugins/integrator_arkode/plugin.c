@@ -15,7 +15,6 @@ typedef struct ak_plugin {
     ak_solver *solver;
     const mps_solid_model *model;
     size_t first, ns;
-    mps_field acc_fluid;
     mps_real *aext;
     double h_restart; /* internal step read from a checkpoint before SETUP */
 } ak_plugin;
@@ -72,7 +71,6 @@ static mps_status ak_plugin_create(mps_core *core, const mps_section *sec, void 
                              .linsol = (ak_linsol)mps_param_choice(sec, "linear_solver"),
                              .krylov_dim = (int)mps_param_int(sec, "krylov_dim"),
                              .max_steps = mps_param_int(sec, "max_steps")};
-    pl->acc_fluid = -1;
     const char *which = NULL;
     char why[1024];
     if (ak_params_check(&pl->params, &which, why, sizeof why) != MPS_OK)
@@ -99,7 +97,6 @@ static mps_status ak_setup(void *ctx, mps_core *core)
     pl->first = v.role_begin[MPS_ROLE_SOLID];
     pl->ns = v.role_end[MPS_ROLE_SOLID] - pl->first;
     pl->model = mps_core_service_get(core, MPS_SERVICE_SOLID_MODEL);
-    pl->acc_fluid = mps_field_find(p, MPS_FIELD_ACC_FLUID);
     if (pl->ns == 0)
         return MPS_OK;
     pl->aext = mps_alloc(2 * pl->ns * sizeof(mps_real));
@@ -113,14 +110,7 @@ static mps_status ak_setup(void *ctx, mps_core *core)
     return MPS_OK;
 }
 
-static void gather_load(ak_plugin *pl, mps_core *core)
-{
-    mps_particles *p = mps_core_particles(core);
-    const mps_real *acc = mps_particles_view(p).acc + 2 * pl->first;
-    const mps_real *af = pl->acc_fluid >= 0 ? mps_field_real(p, pl->acc_fluid) + 2 * pl->first : NULL;
-    for (size_t k = 0; k < 2 * pl->ns; ++k)
-        pl->aext[k] = acc[k] + (af ? af[k] : 0.0);
-}
+static void gather_load(ak_plugin *pl, mps_core *core) { mps_solid_external_load(core, pl->first, pl->ns, pl->aext); }
 
 static void report(mps_core *core, const ak_stats *st, ak_method m)
 {

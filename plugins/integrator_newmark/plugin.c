@@ -14,7 +14,6 @@ typedef struct nm_plugin {
     nm_solver *solver;
     const mps_solid_model *model;
     size_t first, ns;   /* solid block */
-    mps_field acc_fluid; /* -1 when no coupling writes it */
     mps_real *aext;      /* external load of the step [2 ns] */
 } nm_plugin;
 
@@ -59,7 +58,6 @@ static mps_status nm_plugin_create(mps_core *core, const mps_section *sec, void 
                              .length = mps_core_spacing(core),
                              .max_iter = (int)mps_param_int(sec, "max_iter"),
                              .modified = mps_param_choice(sec, "newton") == 1};
-    pl->acc_fluid = -1;
     *ctx = pl;
     char why[512];
     if (nm_params_check(&pl->params, why, sizeof why) != MPS_OK)
@@ -87,7 +85,6 @@ static mps_status nm_setup(void *ctx, mps_core *core)
     pl->first = v.role_begin[MPS_ROLE_SOLID];
     pl->ns = v.role_end[MPS_ROLE_SOLID] - pl->first;
     pl->model = mps_core_service_get(core, MPS_SERVICE_SOLID_MODEL);
-    pl->acc_fluid = mps_field_find(p, MPS_FIELD_ACC_FLUID);
     pl->aext = mps_alloc((2 * pl->ns + 1) * sizeof(mps_real));
     if (!pl->aext)
         return mps_err_set(mps_core_err(core), MPS_ERR_INTERNAL, "integrator.newmark: out of memory");
@@ -96,14 +93,7 @@ static mps_status nm_setup(void *ctx, mps_core *core)
     return nm_create(&pl->params, pl->ns, pl->model, &pl->solver, mps_core_err(core));
 }
 
-static void gather_load(nm_plugin *pl, mps_core *core)
-{
-    mps_particles *p = mps_core_particles(core);
-    const mps_real *acc = mps_particles_view(p).acc + 2 * pl->first;
-    const mps_real *af = pl->acc_fluid >= 0 ? mps_field_real(p, pl->acc_fluid) + 2 * pl->first : NULL;
-    for (size_t k = 0; k < 2 * pl->ns; ++k)
-        pl->aext[k] = acc[k] + (af ? af[k] : 0.0);
-}
+static void gather_load(nm_plugin *pl, mps_core *core) { mps_solid_external_load(core, pl->first, pl->ns, pl->aext); }
 
 static mps_status nm_solid(void *ctx, mps_core *core)
 {

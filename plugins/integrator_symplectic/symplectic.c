@@ -12,7 +12,6 @@
 
 typedef struct symp {
     sy_state sy;
-    mps_field acc_fluid;
     mps_real safety;
     long max_sub;
     sy_scheme scheme;
@@ -64,20 +63,12 @@ static mps_status setup(void *ctx, mps_core *core)
 {
     symp *s = ctx;
     const mps_solid_model *model = mps_core_service_get(core, MPS_SERVICE_SOLID_MODEL);
-    s->acc_fluid = mps_field_find(mps_core_particles(core), MPS_FIELD_ACC_FLUID);
     if (!model)
         mps_log(core, MPS_LOG_INFO, "integrator.symplectic: no solid.model service: free particles");
     return sy_create(&s->sy, model, s->ns, s->scheme, s->safety, mps_core_err(core));
 }
 
-static void external_load(symp *s, mps_core *core)
-{
-    mps_particles *P = mps_core_particles(core);
-    mps_pview v = mps_particles_view(P);
-    const mps_real *af = s->acc_fluid >= 0 ? mps_field_real(P, s->acc_fluid) : NULL;
-    for (size_t k = 0; k < 2 * s->ns; k++)
-        s->a_ext[k] = v.acc[2 * s->s0 + k] + (af ? af[2 * s->s0 + k] : 0.0);
-}
+static void external_load(symp *s, mps_core *core) { mps_solid_external_load(core, s->s0, s->ns, s->a_ext); }
 
 static mps_status advance(void *ctx, mps_core *core)
 {

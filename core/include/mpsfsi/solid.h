@@ -8,13 +8,13 @@
 #ifndef MPSFSI_SOLID_H
 #define MPSFSI_SOLID_H
 
+#include "mpsfsi/core.h"
+#include "mpsfsi/particles.h"
 #include "mpsfsi/types.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-typedef struct mps_core mps_core;
 
 #define MPS_SERVICE_SOLID_MODEL "solid.model"
 /* Field the coupling writes: fluid load on solid particles as acceleration [m/s^2]
@@ -40,6 +40,19 @@ typedef struct mps_solid_model {
     /* Update derived output fields (strain, stress, von Mises) at the current state. */
     mps_status (*update_outputs)(void *ctx, mps_core *core);
 } mps_solid_model;
+
+/* The external load on the solid block for one outer step, the same for every
+ * integrator: aext[2*ns] = acc (effects such as gravity) + acc_fluid (the
+ * coupling's F_{F to S}, Eq. 8) when a coupling has created that field. */
+static inline void mps_solid_external_load(mps_core *core, size_t first, size_t ns, mps_real *aext)
+{
+    mps_particles *p = mps_core_particles(core);
+    mps_field f = mps_field_find(p, MPS_FIELD_ACC_FLUID);
+    const mps_real *acc = mps_field_real(p, MPS_F_ACC) + 2 * first;
+    const mps_real *af = f >= 0 ? mps_field_real(p, f) + 2 * first : NULL;
+    for (size_t k = 0; k < 2 * ns; k++)
+        aext[k] = acc[k] + (af ? af[k] : 0.0);
+}
 
 #ifdef __cplusplus
 }
