@@ -119,7 +119,6 @@ mps_status mps_probes_flush(mps_core *c);        /* rewrite probes.csv atomicall
 mps_status mps_probes_save(mps_core *c, mps_blob *b);
 mps_status mps_probes_load(mps_core *c, mps_blob *b);
 void mps_probes_free(mps_core *c);
-size_t mps_probes_count(const mps_core *c);
 double mps_probes_last_time(const mps_core *c); /* -inf when no row yet */
 
 #endif

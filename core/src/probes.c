@@ -120,8 +120,6 @@ mps_status mps_probes_create(mps_core *c)
     return MPS_OK;
 }
 
-size_t mps_probes_count(const mps_core *c) { return c->probes ? c->probes->n : 0; }
-
 double mps_probes_last_time(const mps_core *c)
 {
     const mps_probes *ps = c->probes;

@@ -175,18 +175,6 @@ static size_t schemas_for(mps_core *c, const char *sec, const mps_param **out, s
     return k;
 }
 
-static mps_status unknown_section(mps_core *c, const char *sec)
-{
-    return mps_err_set(&c->err, MPS_ERR_INPUT,
-                       "%s: unknown section [%s]: no loaded plugin owns it. Core sections: [simulation], [output], "
-                       "[plugins], [body.NAME], [group.NAME], [probe.NAME]; role sections: [fluid], [solid], "
-                       "[solid.integrator], [coupling], [refinement], [effect.NAME]; other sections (e.g. [bc.NAME]) "
-                       "belong to the plugin that declares them and need that plugin's role in the scene",
-                       mps_cfg_file(c->cfg), sec);
-}
-
-/* Every section must be claimed by the core, a role, or a loaded plugin's
- * section family; the check names the nearest known section for a typo. */
 static mps_status check_known_sections(mps_core *c)
 {
     const char *known[96] = {"simulation", "output", "plugins", "body.*", "group.*", "probe.*"};
@@ -224,8 +212,8 @@ static mps_status validate_sections(mps_core *c)
         const char *sec = mps_cfg_section_name(c->cfg, i);
         const mps_param *sch[16];
         size_t k = schemas_for(c, sec, sch, 16);
-        if (k == 0)
-            return unknown_section(c, sec);
+        if (k == 0) /* check_known_sections has refused every unclaimed section */
+            return mps_err_set(&c->err, MPS_ERR_INTERNAL, "section [%s] passed the section check but has no schema", sec);
         mps_section *s = NULL;
         MPS_TRY(mps_section_build(c->cfg, sec, sch, k, &s, &c->err));
         MPS_TRY(mps_core_add_section(c, s));

@@ -19,7 +19,7 @@ a, b = outs
 pa, pb = (open(os.path.join(o, "probes.csv"), "rb").read() for o in outs)
 if pa != pb:
     sys.exit("FAIL: probes.csv differs between 1 and 2 threads")
-snaps = sorted(f for f in os.listdir(a) if f.endswith(".vtp") and f[0] != "l" and f[0] != "f")
+snaps = sorted(f for f in os.listdir(a) if f.endswith(".vtp") and f not in ("last_good.vtp", "failure.vtp"))
 if not snaps or open(os.path.join(a, snaps[-1]), "rb").read() != open(os.path.join(b, snaps[-1]), "rb").read():
     sys.exit(f"FAIL: final snapshot differs between 1 and 2 threads")
 print(f"identical with 1 and 2 threads ({len(pa.splitlines())} probe rows, {snaps[-1]})")
