@@ -105,43 +105,11 @@ static int fluid_multires(mps_core *core)
     return strcmp(mr, "volume") == 0 ? 1 : strcmp(mr, "common") == 0 ? 2 : strcmp(mr, "max") == 0 ? 3 : 0;
 }
 
-/* added_mass = estimate: the fields the solid model reads (solid.h), the
- * fluid's sound speed and the scratch arrays. */
-static mps_status added_mass_create(cpl_common *c, mps_core *core, const mps_section *sec)
-{
-    mps_err *e = mps_core_err(core);
-    c->f_am = c->f_am_acc = -1;
-    c->am_on = mps_param_choice(sec, "added_mass") == 1;
-    if (!c->am_on)
-        return MPS_OK;
-    c->am_factor = mps_param_real(sec, "added_mass_factor");
-    const mps_section *fs = mps_core_section(core, "fluid");
-    c->am_c = mps_param_text(fs, "sound_speed") ? mps_param_real(fs, "sound_speed") : 0.0;
-    mps_particles *P = mps_core_particles(core);
-    MPS_TRY(mps_field_register(P, MPS_FIELD_ADDED_MASS, MPS_FIELD_REAL, 1, MPS_FIELD_DEFAULT, &c->f_am, e));
-    MPS_TRY(mps_field_register(P, MPS_FIELD_ADDED_MASS_ACC, MPS_FIELD_REAL, 2, MPS_FIELD_DEFAULT, &c->f_am_acc, e));
-    c->nbodies = mps_core_body_count(core);
-    c->v_last = mps_alloc((2 * c->ns + 1) * sizeof(mps_real));
-    c->am_rho = mps_alloc((c->ns + 1) * sizeof(mps_real));
-    c->am_len = mps_alloc(((size_t)c->nbodies + 1) * sizeof(mps_real));
-    c->am_thick = mps_alloc((2 * (size_t)c->nbodies + 1) * sizeof(mps_real));
-    c->am_owner = mps_alloc((c->ns + 1) * sizeof(mps_index));
-    c->am_dist = mps_alloc((c->ns + 1) * sizeof(mps_real));
-    c->am_gm = mps_alloc((c->ns + 1) * sizeof(mps_real));
-    c->am_ga = mps_alloc((2 * c->ns + 1) * sizeof(mps_real));
-    if (!c->v_last || !c->am_rho || !c->am_len || !c->am_thick || !c->am_owner || !c->am_dist || !c->am_gm ||
-        !c->am_ga)
-        return mps_err_set(e, MPS_ERR_INTERNAL, "%s: out of memory", c->who);
-    mps_log(core, MPS_LOG_INFO, "%s: added-mass stabilisation on (factor %g, %s PPE)", c->who, c->am_factor,
-            c->am_c > 0 ? "compressible" : "incompressible");
-    return MPS_OK;
-}
-
 /* added_mass = aitken: keys, the integrator check and the state buffers. */
 static mps_status aitken_create(cpl_common *c, mps_core *core, const mps_section *sec)
 {
     mps_err *e = mps_core_err(core);
-    c->ait_on = mps_param_choice(sec, "added_mass") == 2;
+    c->ait_on = mps_param_choice(sec, "added_mass") == 1;
     if (!c->ait_on)
         return MPS_OK;
     const mps_section *is = mps_core_section(core, "solid.integrator");
@@ -213,7 +181,6 @@ mps_status cpl_common_create(cpl_common *c, mps_core *core, const mps_section *s
     c->pos_k = mps_alloc((2 * c->n + 1) * sizeof(mps_real));
     if (!c->load || !c->pext || !c->prev || !c->pos_k)
         return mps_err_set(e, MPS_ERR_INTERNAL, "%s: out of memory", who);
-    MPS_TRY(added_mass_create(c, core, sec));
     return aitken_create(c, core, sec);
 }
 
@@ -223,17 +190,7 @@ void cpl_common_destroy(cpl_common *c)
     mps_free(c->pext);
     mps_free(c->prev);
     mps_free(c->pos_k);
-    mps_free(c->v_last);
-    mps_free(c->am_rho);
-    mps_free(c->am_len);
-    mps_free(c->am_thick);
-    mps_free(c->am_owner);
-    mps_free(c->am_dist);
-    mps_free(c->am_gm);
-    mps_free(c->am_ga);
-    c->load = c->pext = c->prev = c->pos_k = c->v_last = c->am_rho = c->am_len = NULL;
-    c->am_thick = c->am_dist = c->am_gm = c->am_ga = NULL;
-    c->am_owner = NULL;
+    c->load = c->pext = c->prev = c->pos_k = NULL;
     mps_free(c->snap_pos), mps_free(c->snap_vel), mps_free(c->snap_p);
     mps_free(c->u_if), mps_free(c->r_prev), mps_free(c->prev_step);
     c->snap_pos = c->snap_vel = c->snap_p = c->u_if = c->r_prev = c->prev_step = NULL;
@@ -264,140 +221,6 @@ bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, si
     return true;
 }
 
-/* Mean density of the fluid neighbours in front of surface particle i (on the
- * side its outward normal points to); 0 for a dry or interior particle. */
-static mps_real wetted_density(const cpl_common *c, const mps_pview *v, const mps_nlist *nl, size_t i)
-{
-    mps_real n[2], re = c->ops->re, srho = 0;
-    int cnt = 0;
-    if (!cpl_surface_normal(v, nl, re, i, n))
-        return 0.0;
-    for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
-        size_t f = (size_t)nl->idx[k];
-        if (v->role[f] != MPS_ROLE_FLUID)
-            continue;
-        mps_real dx = v->pos[2 * f] - v->pos[2 * i], dy = v->pos[2 * f + 1] - v->pos[2 * i + 1];
-        if (dx * n[0] + dy * n[1] <= 0 || dx * dx + dy * dy >= re * re)
-            continue;
-        srho += cpl_rho(v, f), cnt++;
-    }
-    return cnt ? srho / cnt : 0.0;
-}
-
-/* Thickness of each solid body, 2 area / perimeter (a plate L x t: t L/(L + t)),
- * from its surface particles; measured once, on the reference lattice. */
-static void body_thickness(cpl_common *c, const mps_pview *v, const mps_nlist *nl)
-{
-    mps_real *area = c->am_thick + c->nbodies; /* second half of am_thick */
-    for (int b = 0; b < c->nbodies; b++)
-        c->am_len[b] = area[b] = 0;
-    for (size_t k = 0; k < c->ns; k++) {
-        size_t i = c->s0 + k;
-        mps_real n[2];
-        area[v->body[i]] += v->diam[i] * v->diam[i];
-        if (cpl_surface_normal(v, nl, c->ops->re, i, n))
-            c->am_len[v->body[i]] += v->diam[i];
-    }
-    for (int b = 0; b < c->nbodies; b++)
-        c->am_thick[b] = c->am_len[b] > 0 ? 2.0 * area[b] / c->am_len[b] : 0.0;
-    c->have_thick = true;
-}
-
-/* Columns: every solid particle within the body's thickness (path length
- * through its own body's neighbours) of a wetted surface particle belongs to
- * the nearest one's column. A few relaxation sweeps in store order (serial:
- * the same result for any thread count) reach across a plate up to
- * CPL_COLUMN_SWEEPS x re thick. */
-#define CPL_COLUMN_SWEEPS 4
-static void assign_columns(cpl_common *c, const mps_pview *v, const mps_nlist *nl)
-{
-    for (size_t k = 0; k < c->ns; k++) {
-        c->am_owner[k] = c->am_rho[k] > 0 ? (mps_index)k : -1;
-        c->am_dist[k] = c->am_rho[k] > 0 ? 0.0 : INFINITY;
-    }
-    for (int sweep = 0; sweep < CPL_COLUMN_SWEEPS; sweep++)
-        for (size_t k = 0; k < c->ns; k++) {
-            size_t i = c->s0 + k;
-            for (mps_index q = nl->start[i]; q < nl->start[i + 1]; q++) {
-                size_t j = (size_t)nl->idx[q];
-                if (v->role[j] != MPS_ROLE_SOLID || v->body[j] != v->body[i] || c->am_owner[j - c->s0] < 0)
-                    continue;
-                mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
-                mps_real dist = c->am_dist[j - c->s0] + sqrt(dx * dx + dy * dy);
-                if (dist < c->am_dist[k] && dist < c->am_thick[v->body[i]])
-                    c->am_dist[k] = dist, c->am_owner[k] = c->am_owner[j - c->s0];
-            }
-        }
-}
-
-/* Artificial added mass (docs/theory-coupling.md section 10). The fluid's
- * reaction to the structure's acceleration a is -m_A a; the staggered scheme
- * applies it one step late, m a^{n+1/2} = F - m_A a^{n-1/2}, which diverges
- * for m_A > m (the added-mass instability). Integrating instead
- * (m + m_a) a^{n+1/2} = F - m_A a^{n-1/2} + m_a a^{n-1/2} cancels the lagged
- * term for m_a = m_A and is consistent (the m_a terms cancel when a is
- * steady). m_a per unit area of a wetted face: rho_f over the wavenumber of
- * the wetted span's first mode, pi / L_w (potential flow over a sinusoid,
- * m_A = rho / k), screened by the compressible PPE's reach c dt (its
- * operator is (lap - 1/(c dt)^2) p: m_A = rho / sqrt(k^2 + 1/(c dt)^2)).
- * A wetted surface particle stands for the face length d_i; its m_a is spread
- * over its column in proportion to mass, and a^{n-1/2} is the column's mean:
- * the fluid moves with the column, and a memory term on the column's own
- * relative (through-thickness) motion, which the fluid does not react to,
- * would feed energy into it. */
-static void added_mass_write(cpl_common *c, mps_core *core, const mps_pview *v)
-{
-    mps_particles *P = mps_core_particles(core);
-    const mps_nlist *nl = mps_core_nlist(core);
-    mps_real *ma = mps_field_real(P, c->f_am), *aprev = mps_field_real(P, c->f_am_acc);
-    mps_real dt = mps_core_dt(core), total = 0, wet_len = 0;
-    if (!c->have_thick)
-        body_thickness(c, v, nl);
-    for (int b = 0; b < c->nbodies; b++)
-        c->am_len[b] = 0;
-    for (size_t k = 0; k < c->ns; k++) {
-        size_t i = c->s0 + k;
-        c->am_rho[k] = wetted_density(c, v, nl, i);
-        if (c->am_rho[k] > 0)
-            c->am_len[v->body[i]] += v->diam[i];
-        c->am_gm[k] = c->am_ga[2 * k] = c->am_ga[2 * k + 1] = 0;
-    }
-    assign_columns(c, v, nl);
-    for (size_t k = 0; k < c->ns; k++) { /* column mass and momentum change of the previous step */
-        size_t i = c->s0 + k;
-        mps_index o = c->am_owner[k];
-        if (o < 0)
-            continue;
-        c->am_gm[o] += v->mass[i];
-        for (int d = 0; d < 2; d++)
-            c->am_ga[2 * o + d] += c->have_vlast && c->dt_last > 0
-                                       ? v->mass[i] * (v->vel[2 * i + d] - c->v_last[2 * k + d]) / c->dt_last
-                                       : 0.0;
-    }
-    memset(ma, 0, v->n * sizeof(mps_real));
-    memset(aprev, 0, 2 * v->n * sizeof(mps_real));
-    mps_real screen = c->am_c > 0 ? 1.0 / (c->am_c * dt) : 0.0;
-    for (size_t k = 0; k < c->ns; k++) {
-        size_t i = c->s0 + k;
-        mps_index o = c->am_owner[k];
-        if (o < 0)
-            continue;
-        size_t io = c->s0 + (size_t)o;
-        mps_real kw = M_PI / c->am_len[v->body[io]];
-        mps_real face = c->am_factor * c->am_rho[o] * v->diam[io] / sqrt(kw * kw + screen * screen);
-        ma[i] = face * v->mass[i] / c->am_gm[o];
-        aprev[2 * i] = c->am_ga[2 * o] / c->am_gm[o];
-        aprev[2 * i + 1] = c->am_ga[2 * o + 1] / c->am_gm[o];
-        total += ma[i];
-    }
-    for (int b = 0; b < c->nbodies; b++)
-        wet_len += c->am_len[b];
-    memcpy(c->v_last, v->vel + 2 * c->s0, 2 * c->ns * sizeof(mps_real));
-    c->dt_last = dt;
-    c->have_vlast = true;
-    mps_core_report(core, "coupling_added_mass", total);
-    mps_core_report(core, "coupling_wetted_length", wet_len);
-}
 
 /* Adami, Hu & Adams (2012), Eq. 27, without the wall's own acceleration:
  * p_s = sum_f [p_f + rho_f acc_f . (r_s - r_f)] w_sf / sum_f w_sf over the fluid
@@ -535,8 +358,6 @@ mps_status cpl_write_load(cpl_common *c, mps_core *core)
     }
     mps_core_report(core, "coupling_Fx", fx);
     mps_core_report(core, "coupling_Fy", fy);
-    if (c->am_on)
-        added_mass_write(c, core, &v);
     return MPS_OK;
 }
 
@@ -751,13 +572,7 @@ mps_status cpl_save(cpl_common *c, mps_blob *b)
 {
     uint8_t have = c->have_prev;
     MPS_TRY(mps_blob_put(b, "coupling.have_prev", &have, sizeof have));
-    MPS_TRY(mps_blob_put(b, "coupling.prev", c->prev, 2 * c->ns * sizeof(mps_real)));
-    if (!c->am_on) /* checkpoints without the added mass stay as they were */
-        return MPS_OK;
-    uint8_t hv = c->have_vlast;
-    MPS_TRY(mps_blob_put(b, "coupling.have_vlast", &hv, sizeof hv));
-    MPS_TRY(mps_blob_put(b, "coupling.dt_last", &c->dt_last, sizeof c->dt_last));
-    return mps_blob_put(b, "coupling.v_last", c->v_last, 2 * c->ns * sizeof(mps_real));
+    return mps_blob_put(b, "coupling.prev", c->prev, 2 * c->ns * sizeof(mps_real));
 }
 
 mps_status cpl_load(cpl_common *c, mps_blob *b)
@@ -765,12 +580,5 @@ mps_status cpl_load(cpl_common *c, mps_blob *b)
     uint8_t have = 0;
     MPS_TRY(mps_blob_get(b, "coupling.have_prev", &have, sizeof have));
     c->have_prev = have != 0;
-    MPS_TRY(mps_blob_get(b, "coupling.prev", c->prev, 2 * c->ns * sizeof(mps_real)));
-    if (!c->am_on)
-        return MPS_OK;
-    uint8_t hv = 0;
-    MPS_TRY(mps_blob_get(b, "coupling.have_vlast", &hv, sizeof hv));
-    c->have_vlast = hv != 0;
-    MPS_TRY(mps_blob_get(b, "coupling.dt_last", &c->dt_last, sizeof c->dt_last));
-    return mps_blob_get(b, "coupling.v_last", c->v_last, 2 * c->ns * sizeof(mps_real));
+    return mps_blob_get(b, "coupling.prev", c->prev, 2 * c->ns * sizeof(mps_real));
 }

@@ -35,18 +35,12 @@
      "kernel weight, and whose centre lies behind the face at its nearest structure particle, is inside the "     \
      "structure (next to a flat wetted face: about 0.3; a lone spray particle pressed against a face can exceed " \
      "1 while outside, hence the face test)."},                                                                 \
-    {"added_mass", MPS_PARAM_CHOICE, "none", 0, 0, 0, "none|estimate|aitken", 0, NULL,                          \
+    {"added_mass", MPS_PARAM_CHOICE, "none", 0, 0, 0, "none|aitken", 0, NULL,                                   \
      "Added-mass stabilisation of the staggered coupling. none: the explicit scheme (load of this step's "       \
      "pressure, held over the solid step). aitken: interface sub-iterations with Aitken dynamic relaxation "      \
      "(Kuttler & Wall 2008): PRESSURE to SOLID are repeated within the step, the PPE seeing the relaxed end-of-"  \
      "step structure velocity, until it agrees with the solid's to aitken_tolerance (symplectic integrator "     \
-     "only). estimate: an artificial added mass m_a on the wetted surface "                                      \
-     "particles, (m + m_a) a = m (a_el + load) + m_a a_prev (a_prev: the structure's mean acceleration over the " \
-     "previous step), with m_a = added_mass_factor * rho_f d / sqrt((pi/L_w)^2 + 1/(c dt)^2) per particle (L_w: " \
-     "the body's wetted length, c: [fluid] sound_speed, the c term dropped for an incompressible PPE). "         \
-     "docs/theory-coupling.md section 10."},                                                                      \
-    {"added_mass_factor", MPS_PARAM_REAL, "1", 0, 10, MPS_PARAM_MIN_OPEN, NULL, 0, "",                           \
-     "added_mass = estimate: multiplies the estimated m_a (1: the estimate itself)."},                           \
+     "only). docs/theory-coupling.md section 10."},                                                               \
     {"aitken_max_iterations", MPS_PARAM_INT, "10", 2, 100, 0, NULL, 0, "",                                        \
      "added_mass = aitken: most fluid-solid passes per step (the last one is kept, converged or not)."},        \
     {"aitken_tolerance", MPS_PARAM_REAL, "1e-2", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",                          \
@@ -78,21 +72,6 @@ typedef struct cpl_common {
     mps_real d_min, d_max;  /* smallest (fluid.ops re = re_ratio_ops d_min) and largest diameter */
     int multires;           /* the fluid's multires: 0 off, 1 volume, 2 common, 3 max (MR-6) */
     const char *who;        /* "coupling.pressure_gradient" */
-    /* added_mass = estimate (section 10 of docs/theory-coupling.md) */
-    bool am_on;
-    mps_real am_factor, am_c;  /* factor, [fluid] sound_speed (0: incompressible) */
-    mps_field f_am, f_am_acc;  /* added_mass [kg/m], added_mass_acc [m/s^2] */
-    mps_real *v_last;          /* [2 ns] solid velocities at the previous COUPLE */
-    mps_real dt_last;
-    bool have_vlast;
-    mps_real *am_rho;          /* [ns] fluid density in front of a wetted surface particle, 0: dry */
-    mps_real *am_len;          /* [bodies] wetted length */
-    mps_real *am_thick;        /* [2 bodies] thickness estimate 2 area / perimeter; area (scratch) */
-    bool have_thick;           /* am_thick measured (first COUPLE, reference lattice) */
-    mps_index *am_owner;       /* [ns] wetted surface particle (solid index) whose column k belongs to, -1 */
-    mps_real *am_dist;         /* [ns] path length to the owner */
-    mps_real *am_gm, *am_ga;   /* [ns], [2 ns] column mass and mass-weighted acceleration sum, by owner */
-    int nbodies;
     /* added_mass = aitken */
     bool ait_on;
     int ait_max, iter;

@@ -34,10 +34,6 @@ static const mps_field_decl cpi_fields[] = {
     {MPS_FIELD_ACC_FLUID, MPS_FIELD_REAL, 2, MPS_CREATE | MPS_WRITE,
      "fluid load on structure particles as an acceleration [m/s^2] (integrated surface pressure)"},
     {MPS_FIELD_PRESSURE, MPS_FIELD_REAL, 1, MPS_READ, "fluid pressure p^{k+1}"},
-    {MPS_FIELD_ADDED_MASS, MPS_FIELD_REAL, 1, MPS_CREATE | MPS_WRITE,
-     "artificial added mass of wetted surface particles [kg/m] (added_mass = estimate only)"},
-    {MPS_FIELD_ADDED_MASS_ACC, MPS_FIELD_REAL, 2, MPS_CREATE | MPS_WRITE,
-     "structure's mean acceleration over the previous step [m/s^2] (added_mass = estimate only)"},
     {"pos", MPS_FIELD_REAL, 2, MPS_READ, "positions r*"},
     {0}};
 

@@ -84,9 +84,7 @@ static mps_status advance_verlet(sy_state *s, mps_core *core, mps_real t, mps_re
                                  mps_real *v, sy_load L)
 {
     size_t nd = 2 * s->ns, nb = nd * sizeof(mps_real);
-    /* an added mass (solid.h) changes the model's acceleration from one outer step to the next */
-    bool fresh = core && mps_field_find(mps_core_particles(core), MPS_FIELD_ADDED_MASS) >= 0; /* unit tests: no core */
-    if (fresh || !s->cache_valid || memcmp(x, s->x_cache, nb) != 0 || memcmp(v, s->v_cache, nb) != 0)
+    if (!s->cache_valid || memcmp(x, s->x_cache, nb) != 0 || memcmp(v, s->v_cache, nb) != 0)
         MPS_TRY(internal_acc(s, core, t, x, v));
     for (long k = 0; k < n; k++) {
         mps_real tk = t + (mps_real)(k + 1) * h;

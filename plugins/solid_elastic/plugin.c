@@ -106,40 +106,21 @@ static mps_status svc_accel(void *ctx, mps_core *core, mps_real t, const mps_rea
 {
     se_plugin *pl = ctx;
     el_accel(pl->m, pos, vel, acc);
-    /* a coupling's artificial added mass on wetted particles (solid.h) */
-    mps_solid_added_mass(core, pl->first, pl->ns, acc, NULL);
     return MPS_OK;
-}
-
-/* Rows of d(acc)/d(.) scale with mu = m / (m + m_a) of their particle, as the
- * internal acceleration does under an added mass (mps_solid_added_mass). */
-static void scale_rows_added_mass(se_plugin *pl, mps_core *core, const mps_index *colptr, const mps_index *rowidx,
-                                  mps_real *values)
-{
-    if (!values || mps_field_find(mps_core_particles(core), MPS_FIELD_ADDED_MASS) < 0)
-        return;
-    mps_solid_added_mass(core, pl->first, pl->ns, NULL, pl->work);
-    for (mps_index q = 0; q < colptr[2 * pl->ns]; q++)
-        values[q] *= pl->work[rowidx[q] / 2];
 }
 
 static mps_status svc_jacobian(void *ctx, mps_core *core, mps_real t, const mps_real *pos, mps_index **colptr,
                                mps_index **rowidx, mps_real **values)
 {
     se_plugin *pl = ctx;
-    MPS_TRY(el_jacobian(pl->m, pos, colptr, rowidx, values, mps_core_err(core)));
-    scale_rows_added_mass(pl, core, *colptr, *rowidx, *values);
-    return MPS_OK;
+    return el_jacobian(pl->m, pos, colptr, rowidx, values, mps_core_err(core));
 }
 
 static mps_status svc_jacobian_vel(void *ctx, mps_core *core, mps_real t, const mps_real *pos, mps_index **colptr,
                                    mps_index **rowidx, mps_real **values)
 {
     se_plugin *pl = ctx;
-    MPS_TRY(el_jacobian_vel(pl->m, pos, colptr, rowidx, values, mps_core_err(core)));
-    if (*values)
-        scale_rows_added_mass(pl, core, *colptr, *rowidx, *values);
-    return MPS_OK;
+    return el_jacobian_vel(pl->m, pos, colptr, rowidx, values, mps_core_err(core));
 }
 
 static mps_status svc_constrain(void *ctx, mps_core *core, mps_real t, mps_real *pos, mps_real *vel)

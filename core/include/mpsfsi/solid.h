@@ -60,47 +60,6 @@ static inline void mps_solid_external_load(mps_core *core, size_t first, size_t 
         aext[k] = acc[k] + (af ? af[k] : 0.0);
 }
 
-/* Optional fields of a coupling with an artificial added mass (coupling key
- * added_mass, docs/theory-coupling.md section 10): m_a [kg/m] per solid
- * particle (0: none) and the structure's mean acceleration over the previous
- * outer step, a^{n-1/2} [m/s^2, 2 comps]. A solid model that finds them
- * integrates (m + m_a) a = m (a_int + a_ext) + m_a a^{n-1/2}, i.e. it returns
- * mu a_int + (1 - mu)(a^{n-1/2} - a_ext), mu = m / (m + m_a), so that
- * a_int + a_ext of the integrator becomes that a. */
-#define MPS_FIELD_ADDED_MASS "added_mass"
-#define MPS_FIELD_ADDED_MASS_ACC "added_mass_acc"
-
-/* Apply the added mass to the internal acceleration acc[2*ns] of the solid
- * block starting at particle `first` (no-op without the fields; acc may be
- * NULL). Returns the per-particle factor mu through mu[ns] when mu is not NULL
- * (1 without an added mass). */
-static inline void mps_solid_added_mass(mps_core *core, size_t first, size_t ns, mps_real *acc, mps_real *mu)
-{
-    mps_particles *p = core ? mps_core_particles(core) : NULL;
-    if (!p) { /* a model driven without a core (unit tests): no added mass */
-        for (size_t k = 0; mu && k < ns; k++)
-            mu[k] = 1.0;
-        return;
-    }
-    mps_field fm = mps_field_find(p, MPS_FIELD_ADDED_MASS), fa = mps_field_find(p, MPS_FIELD_ADDED_MASS_ACC);
-    mps_field ff = mps_field_find(p, MPS_FIELD_ACC_FLUID);
-    const mps_real *ma = fm >= 0 ? mps_field_real(p, fm) : NULL, *aprev = fa >= 0 ? mps_field_real(p, fa) : NULL;
-    const mps_real *mass = mps_particles_view(p).mass, *g = mps_field_real(p, MPS_F_ACC);
-    const mps_real *af = ff >= 0 ? mps_field_real(p, ff) : NULL;
-    for (size_t k = 0; k < ns; k++) {
-        size_t i = first + k;
-        mps_real m = ma && aprev && ma[i] > 0 ? mass[i] / (mass[i] + ma[i]) : 1.0;
-        if (mu)
-            mu[k] = m;
-        if (m == 1.0 || !acc)
-            continue;
-        for (int d = 0; d < 2; d++) {
-            mps_real aext = g[2 * i + d] + (af ? af[2 * i + d] : 0.0);
-            acc[2 * k + d] = m * acc[2 * k + d] + (1.0 - m) * (aprev[2 * i + d] - aext);
-        }
-    }
-}
-
 #ifdef __cplusplus
 }
 #endif
