@@ -29,14 +29,12 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include "fmps_amg.h"
 
-/* Smoother block: rows are spatially ordered (the core reorders the fluid by cell), so a
- * block of 512 rows is a compact patch whose couplings to other blocks are a small part of
- * its entries; the block-Jacobi coupling then costs little convergence (measured in
- * docs/performance-fluid.md). */
-#define FMPS_AMG_BLOCK 512
-/* BLOCK_SCHEDULE: the block loops are scheduled dynamically: a block reads only its own
+/* FMPS_AMG_BLOCK (fmps_amg.h): the smoother's fixed blocks of rows.
+ * BLOCK_SCHEDULE: the block loops are scheduled dynamically: a block reads only its own
  * rows' new values, so which thread sweeps it does not change a bit, and 7,200 rows (14
  * full blocks and a stub) split 3,616 / 3,584 instead of static's 4,096 / 3,104.
  * Against 512-row blocks, blocks of 1,024 and 2,048 rows save 1 and 1.5 % of the CG
@@ -767,31 +765,36 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 }
 
 /* ---- application ------------------------------------------------------------- */
-/* Forward Gauss-Seidel from x = 0, block by block: x_j = 0 for j > i and outside the
+/* Forward Gauss-Seidel from x = 0 on one block: x_j = 0 for j > i and outside the
  * block, so only the block's strict lower part is touched: x = (D + L_B)^-1 b. */
-static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
+static void forward_block(const amg_level *L, size_t blk, const double *b, double *x)
 {
     const fmps_csr *A = &L->S;
-    size_t n = A->n, nb = block_count(n);
-#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
-    for (size_t blk = 0; blk < nb; blk++) {
-        size_t hi = (blk + 1) * FMPS_AMG_BLOCK < n ? (blk + 1) * FMPS_AMG_BLOCK : n;
-        for (size_t i = blk * FMPS_AMG_BLOCK; i < hi; i++) {
-            double s = b[i];
-            for (int k = L->lpos[i]; k < L->dpos[i]; k++)
-                s -= A->val[k] * x[A->idx[k]];
-            x[i] = s * L->sdinv[i];
-        }
+    const int *lpos = L->lpos, *dpos = L->dpos, *idx = A->idx;
+    const double *val = A->val, *sdinv = L->sdinv;
+    size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < A->n ? lo + FMPS_AMG_BLOCK : A->n;
+    for (size_t i = lo; i < hi; i++) {
+        double s = b[i];
+        for (int k = lpos[i]; k < dpos[i]; k++)
+            s -= val[k] * x[idx[k]];
+        x[i] = s * sdinv[i];
     }
+}
+
+static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
+{
+    size_t n = L->S.n, nb = block_count(n);
+#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
+    for (size_t blk = 0; blk < nb; blk++)
+        forward_block(L, blk, b, x);
 }
 
 /* r = b - A x after the forward sweep: the block's lower part and diagonal cancel b, so
  * r_i = -(sum over the entries left of the block and right of the diagonal) a_ij x_j. */
-static void residual_after_forward(const amg_level *L, const double *x, double *r)
+static void residual_rows(const amg_level *L, const double *x, double *r, size_t lo, size_t hi)
 {
     const fmps_csr *A = &L->S;
-#pragma omp parallel for schedule(static) if (A->n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < A->n; i++) {
+    for (size_t i = lo; i < hi; i++) {
         double s = 0.0;
         for (int k = A->ptr[i]; k < L->lpos[i]; k++)
             s -= A->val[k] * x[A->idx[k]];
@@ -801,33 +804,53 @@ static void residual_after_forward(const amg_level *L, const double *x, double *
     }
 }
 
+static void residual_after_forward(const amg_level *L, const double *x, double *r)
+{
+    size_t n = L->S.n;
+#pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
+    for (size_t i = 0; i < n; i++)
+        residual_rows(L, x, r, i, i + 1);
+}
+
+/* b_i minus the couplings of row i to other blocks, from the x before the sweep. */
+static double backward_offblock(const amg_level *L, const double *b, const double *x, size_t i)
+{
+    const fmps_csr *A = &L->S;
+    double s = b[i];
+    for (int k = A->ptr[i]; k < L->lpos[i]; k++)
+        s -= A->val[k] * x[A->idx[k]];
+    for (int k = L->hpos[i]; k < A->ptr[i + 1]; k++)
+        s -= A->val[k] * x[A->idx[k]];
+    return s;
+}
+
+/* The backward sweep of one block: x_i += (t_i - sum over the block a_ij x_j) / a_ii from
+ * the last row up (t: backward_offblock of the block's rows, indexed from its first row). */
+static void backward_block(const amg_level *L, size_t blk, const double *t, double *x)
+{
+    const fmps_csr *A = &L->S;
+    size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < A->n ? lo + FMPS_AMG_BLOCK : A->n;
+    for (size_t i = hi; i-- > lo;) {
+        double s = t[i - lo];
+        for (int k = L->lpos[i]; k < L->hpos[i]; k++)
+            s -= A->val[k] * x[A->idx[k]];
+        x[i] += s * L->sdinv[i];
+    }
+}
+
 /* Backward Gauss-Seidel, block by block: x += (D + U_B)^-1 (b - A x), the transpose of
  * the forward sweep (which keeps the V-cycle symmetric). The couplings to other blocks
  * are taken first from the x before the sweep (into t), so no block reads a value
  * another thread is writing. */
 static void gs_backward(const amg_level *L, const double *b, double *x, double *t)
 {
-    const fmps_csr *A = &L->S;
-    size_t n = A->n, nb = block_count(n);
+    size_t n = L->S.n, nb = block_count(n);
 #pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < n; i++) {
-        double s = b[i];
-        for (int k = A->ptr[i]; k < L->lpos[i]; k++)
-            s -= A->val[k] * x[A->idx[k]];
-        for (int k = L->hpos[i]; k < A->ptr[i + 1]; k++)
-            s -= A->val[k] * x[A->idx[k]];
-        t[i] = s;
-    }
+    for (size_t i = 0; i < n; i++)
+        t[i] = backward_offblock(L, b, x, i);
 #pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
-    for (size_t blk = 0; blk < nb; blk++) {
-        size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < n ? lo + FMPS_AMG_BLOCK : n;
-        for (size_t i = hi; i-- > lo;) {
-            double s = t[i];
-            for (int k = L->lpos[i]; k < L->hpos[i]; k++)
-                s -= A->val[k] * x[A->idx[k]];
-            x[i] += s * L->sdinv[i];
-        }
-    }
+    for (size_t blk = 0; blk < nb; blk++)
+        backward_block(L, blk, t + blk * FMPS_AMG_BLOCK, x);
 }
 
 static void dense_solve(const fmps_amg *a, size_t n, const double *b, double *x)
@@ -847,30 +870,39 @@ static void dense_solve(const fmps_amg *a, size_t n, const double *b, double *x)
     }
 }
 
-/* b_c = R r with R = P^T stored by coarse rows: each coarse entry is summed by one
- * thread, over fine rows in ascending order. */
-static void restrict_residual(const amg_level *L, const double *r, double *bc)
+/* Coarse entry c of R r with R = P^T stored by coarse rows: summed over fine rows in
+ * ascending order, by one thread. */
+static double restrict_row(const amg_level *L, const double *r, size_t c)
 {
     const amg_mat *R = &L->R;
+    double s = 0.0;
+    for (int k = R->ptr[c]; k < R->ptr[c + 1]; k++)
+        s += R->val[k] * r[R->idx[k]];
+    return s;
+}
+
+static void restrict_residual(const amg_level *L, const double *r, double *bc)
+{
 #pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
-    for (size_t c = 0; c < R->n; c++) {
-        double s = 0.0;
-        for (int k = R->ptr[c]; k < R->ptr[c + 1]; k++)
-            s += R->val[k] * r[R->idx[k]];
-        bc[c] = s;
-    }
+    for (size_t c = 0; c < L->R.n; c++)
+        bc[c] = restrict_row(L, r, c);
+}
+
+/* Row i of P x_c. */
+static double prolongate_row(const amg_level *L, const double *xc, size_t i)
+{
+    const amg_mat *P = &L->P;
+    double s = 0.0;
+    for (int k = P->ptr[i]; k < P->ptr[i + 1]; k++)
+        s += P->val[k] * xc[P->idx[k]];
+    return s;
 }
 
 static void prolongate_add(const amg_level *L, const double *xc, double *x)
 {
-    const amg_mat *P = &L->P;
 #pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < L->A.n; i++) {
-        double s = 0.0;
-        for (int k = P->ptr[i]; k < P->ptr[i + 1]; k++)
-            s += P->val[k] * xc[P->idx[k]];
-        x[i] += s;
-    }
+    for (size_t i = 0; i < L->A.n; i++)
+        x[i] += prolongate_row(L, xc, i);
 }
 
 static void vcycle(fmps_amg *a, int l, const double *b, double *x)
@@ -893,3 +925,77 @@ static void vcycle(fmps_amg *a, int l, const double *b, double *x)
 }
 
 void fmps_amg_apply(fmps_amg *a, const double *r, double *z) { vcycle(a, 0, r, z); }
+
+/* ---- application by a team of threads (TEAM_VCYCLE) ---------------------------
+ * The same V-cycle, bit for bit, for a caller that keeps one parallel region open
+ * around its whole CG iteration: each thread sweeps the same contiguous share of a
+ * level's blocks in every phase, and the phases are separated by barriers instead of
+ * a fork and a join per loop (7 synchronisations per V-cycle on two levels instead of
+ * 14). Levels of at most FMPS_AMG_PAR_MIN rows (and the dense coarsest solve) are
+ * run by one thread of the team, as in fmps_amg_apply. */
+void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
+{
+    size_t nb = block_count(n), t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+    *lo = t * nb / nt;
+    *hi = (t + 1) * nb / nt;
+}
+
+bool fmps_amg_team_ready(const fmps_amg *a) { return a->nlev >= 2; }
+
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z)
+{
+    forward_block(&a->lev[0], blk, r, z);
+}
+
+static void team_vcycle(fmps_amg *a, int l, const double *b, double *x);
+
+/* The V-cycle of level l after its forward sweep (all blocks, then a barrier): residual,
+ * restriction, the coarse cycle, prolongation and this thread's blocks of the backward
+ * sweep. The prolongated x goes to a copy (the level's r, consumed by then), so the
+ * backward sweep's couplings to other blocks read values no thread is writing. */
+static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
+{
+    amg_level *L = &a->lev[l], *C = &a->lev[l + 1];
+    size_t n = L->S.n, blo, bhi;
+    fmps_amg_team_blocks(n, &blo, &bhi);
+    size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
+    double *y = L->r;
+    residual_rows(L, x, y, lo, hi);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (size_t c = 0; c < L->R.n; c++)
+        C->b[c] = restrict_row(L, y, c);
+    team_vcycle(a, l + 1, C->b, C->x);
+    for (size_t i = lo; i < hi; i++)
+        y[i] = x[i] + prolongate_row(L, C->x, i);
+#pragma omp barrier
+    double t[FMPS_AMG_BLOCK];
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t b0 = blk * FMPS_AMG_BLOCK, b1 = b0 + FMPS_AMG_BLOCK < n ? b0 + FMPS_AMG_BLOCK : n;
+        for (size_t i = b0; i < b1; i++) {
+            t[i - b0] = backward_offblock(L, b, y, i);
+            x[i] = y[i];
+        }
+        backward_block(L, blk, t, x);
+    }
+}
+
+/* The whole V-cycle of level l by the team; ends with a barrier. */
+static void team_vcycle(fmps_amg *a, int l, const double *b, double *x)
+{
+    amg_level *L = &a->lev[l];
+    if (l == a->nlev - 1 || L->S.n <= FMPS_AMG_PAR_MIN) {
+#pragma omp single
+        vcycle(a, l, b, x);
+        return;
+    }
+    size_t blo, bhi;
+    fmps_amg_team_blocks(L->S.n, &blo, &bhi);
+    for (size_t blk = blo; blk < bhi; blk++)
+        forward_block(L, blk, b, x);
+#pragma omp barrier
+    team_after_forward(a, l, b, x);
+#pragma omp barrier
+}
+
+void fmps_amg_team_finish(fmps_amg *a, const double *r, double *z) { team_after_forward(a, 0, r, z); }

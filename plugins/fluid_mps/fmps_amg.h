@@ -23,6 +23,13 @@
 
 typedef struct fmps_amg fmps_amg;
 
+/* Smoother block: rows are spatially ordered (the core reorders the fluid by cell), so a
+ * block of 512 rows is a compact patch whose couplings to other blocks are a small part of
+ * its entries; the block-Jacobi coupling then costs little convergence (measured in
+ * docs/performance-fluid.md). Callers of the team functions below split their own loops
+ * by the same blocks. */
+#define FMPS_AMG_BLOCK 512
+
 /* A symmetric matrix in compressed-row storage with both triangles stored
  * (= CSC of the same matrix); the diagonal must be present in every row. */
 typedef struct fmps_csr {
@@ -66,6 +73,18 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 /* z = M^-1 r: one V-cycle from z = 0 (forward Gauss-Seidel before, backward
  * after the coarse correction, so M is symmetric positive definite). */
 void fmps_amg_apply(fmps_amg *a, const double *r, double *z);
+
+/* The same V-cycle, bit for bit, applied by a team of threads from inside one parallel
+ * region (TEAM_VCYCLE in fmps_amg.c), for a CG that keeps the region open around its whole
+ * iteration. Every thread of the team calls, in this order: fmps_amg_forward_block for each
+ * of its own blocks of z (fmps_amg_team_blocks(n, ...) of the finest n rows), a barrier,
+ * then fmps_amg_team_finish, after which its own blocks of z hold M^-1 r (the others' only
+ * after a barrier). Outside a parallel region one thread does it all. Only for a hierarchy
+ * with at least two levels (fmps_amg_team_ready). */
+void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi);
+bool fmps_amg_team_ready(const fmps_amg *a);
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z);
+void fmps_amg_team_finish(fmps_amg *a, const double *r, double *z);
 
 /* Number of levels and unknowns on level l (for tests and logs). */
 int fmps_amg_levels(const fmps_amg *a);

@@ -28,6 +28,8 @@ struct fmps_ppe {
     cholmod_common cm;
     cholmod_factor *L;
     double *r, *z, *q, *d, *dinv; /* PCG work */
+    double *parts;   /* PCG: per-block partial sums of its dot products (3 per block) */
+    size_t parts_cap;
     double *lval;    /* IC(0) factor on the lower pattern (positions as in val) */
     int *diagpos;    /* position of the diagonal in each row */
     size_t lcap;
@@ -91,6 +93,7 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->q);
     mps_free(s->d);
     mps_free(s->dinv);
+    mps_free(s->parts);
     mps_free(s->lval);
     mps_free(s->diagpos);
     mps_free(s->coef);
@@ -473,32 +476,6 @@ double fmps_dot(const double *a, const double *b, size_t n)
     return total;
 }
 
-/* CG's update x += alpha d, r -= alpha q, fused with ||r||^2: the sum is formed over the
- * same fixed chunks, in the same order and with the same products as fmps_dot(r, r, n),
- * so it has the same bits (and does not depend on the thread count), one pass instead of two. */
-static double cg_update(double *x, double *r, const double *d, const double *q, double alpha, size_t n)
-{
-    size_t nc = (n + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK;
-    double part[256], total = 0.0;
-    for (size_t c0 = 0; c0 < nc; c0 += 256) {
-        size_t c1 = c0 + 256 < nc ? c0 + 256 : nc;
-#pragma omp parallel for schedule(static) if (n > FMPS_PAR_MIN)
-        for (size_t c = c0; c < c1; c++) {
-            size_t lo = c * FMPS_DOT_CHUNK, hi = lo + FMPS_DOT_CHUNK < n ? lo + FMPS_DOT_CHUNK : n;
-            double sum = 0.0;
-            for (size_t k = lo; k < hi; k++) {
-                x[k] += alpha * d[k];
-                r[k] -= alpha * q[k];
-                sum += r[k] * r[k];
-            }
-            part[c - c0] = sum;
-        }
-        for (size_t c = c0; c < c1; c++)
-            total += part[c - c0];
-    }
-    return total;
-}
-
 static void matvec(const fmps_ppe *s, const double *x, double *y)
 {
 #pragma omp parallel for schedule(static) if (s->nu > FMPS_PAR_MIN)
@@ -746,12 +723,169 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
     return MPS_OK;
 }
 
+/* ---- PCG in one parallel region (PCG_TEAM) ---------------------------------------
+ * The whole CG loop runs inside one parallel region: every vector loop is split into the
+ * AMG smoother's fixed blocks of FMPS_AMG_BLOCK rows, each thread takes the same
+ * contiguous share of them in every phase (fmps_amg_team_blocks), and the phases are
+ * separated by barriers, 8 per iteration with AMG (matrix-vector product and d.Aq; update
+ * and ||r||^2 with the V-cycle's first sweep on the same blocks; 4 inside the V-cycle; r.z;
+ * the new direction), where a fork and a join per loop cost 18 (docs/performance-fluid.md,
+ * "Fifth round"). Dot products are summed per block, then over the blocks in their order,
+ * by every thread alike: the same bits for any thread count, and every thread takes the
+ * same decisions (convergence, breakdown) from them. */
+typedef struct pcg_outcome {
+    long iterations;
+    double rn, dq; /* final ||r||; d.Aq of a breakdown (not > 0), else 1 */
+} pcg_outcome;
+
+static double sum_parts(const double *part, size_t nb)
+{
+    double total = 0.0;
+    for (size_t k = 0; k < nb; k++)
+        total += part[k];
+    return total;
+}
+
+static inline double matvec_row(const fmps_ppe *s, const double *x, size_t u)
+{
+    double sum = 0.0;
+    for (int k = s->colp[u]; k < s->colp[u + 1]; k++)
+        sum += s->val[k] * x[s->rowi[k]];
+    return sum;
+}
+
+static void block_rows(size_t blk, size_t n, size_t *lo, size_t *hi)
+{
+    *lo = blk * FMPS_AMG_BLOCK;
+    *hi = *lo + FMPS_AMG_BLOCK < n ? *lo + FMPS_AMG_BLOCK : n;
+}
+
+/* z = M^-1 r on this thread's blocks and r.z: AMG by the team (its first sweep was done
+ * with the update of r), IC(0) and SGS by one thread. Ends with a barrier. */
+static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, double *part)
+{
+    size_t nu = s->nu;
+    const double *r = s->r;
+    double *z = s->z;
+    if (kind == PRECOND_AMG)
+        fmps_amg_team_finish(s->amg, r, z);
+    else {
+#pragma omp single
+        precond(s, kind, r, z);
+    }
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = 0.0;
+        for (size_t u = lo; u < hi; u++)
+            sum += r[u] * z[u];
+        part[blk] = sum;
+    }
+#pragma omp barrier
+    return sum_parts(part, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK);
+}
+
+/* r = b - A x (or, after the first, r -= alpha q with x += alpha d) on this thread's blocks,
+ * ||r||^2 per block, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
+static double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
+                            double *part)
+{
+    size_t nu = s->nu;
+    double *x = s->x, *r = s->r;
+    const double *b = s->b, *d = s->d, *q = s->q;
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = 0.0;
+        for (size_t u = lo; u < hi; u++) {
+            if (first)
+                r[u] = b[u] - matvec_row(s, x, u);
+            else {
+                x[u] += alpha * d[u];
+                r[u] -= alpha * q[u];
+            }
+            sum += r[u] * r[u];
+        }
+        part[blk] = sum;
+        if (kind == PRECOND_AMG)
+            fmps_amg_forward_block(s->amg, blk, r, s->z);
+    }
+#pragma omp barrier
+    return sum_parts(part, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK);
+}
+
+/* q = A d and d.q on this thread's blocks. Ends with a barrier. */
+static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, double *part)
+{
+    size_t nu = s->nu;
+    const double *d = s->d;
+    double *q = s->q;
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = 0.0;
+        for (size_t u = lo; u < hi; u++) {
+            q[u] = matvec_row(s, d, u);
+            sum += d[u] * q[u];
+        }
+        part[blk] = sum;
+    }
+#pragma omp barrier
+    return sum_parts(part, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK);
+}
+
+/* d = z + beta d on this thread's blocks. Ends with a barrier. */
+static void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
+{
+    size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
+    for (size_t u = lo; u < hi; u++)
+        s->d[u] = s->z[u] + beta * s->d[u];
+#pragma omp barrier
+}
+
+/* The CG loop, run by every thread of the region (PCG_TEAM). */
+static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
+{
+    size_t nu = s->nu, nb = (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK, blo, bhi;
+    double *part_rr = s->parts, *part_rz = s->parts + nb, *part_dq = s->parts + 2 * nb;
+    fmps_amg_team_blocks(nu, &blo, &bhi);
+    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, part_rr));
+    double rz = team_precond(s, kind, blo, bhi, part_rz), dq = 1.0;
+    team_direction(s, blo, bhi, 0.0);
+    long it = 0;
+    while (rn > tol && it < s->o.pcg_maxiter) {
+        dq = team_matvec(s, blo, bhi, part_dq);
+        if (!(dq > 0.0))
+            break;
+        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, part_rr));
+        it++;
+        if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
+            break;
+        double rz1 = team_precond(s, kind, blo, bhi, part_rz), beta = rz1 / rz;
+        rz = rz1;
+        team_direction(s, blo, bhi, beta);
+    }
+#pragma omp masked
+    *out = (pcg_outcome){.iterations = it, .rn = rn, .dq = dq};
+}
+
+static mps_status ensure_parts(fmps_ppe *s, size_t nb, mps_err *e)
+{
+    if (3 * nb <= s->parts_cap)
+        return MPS_OK;
+    mps_free(s->parts);
+    if (!(s->parts = mps_alloc(3 * nb * sizeof(double) + 8)))
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG, %zu unknowns)", s->nu);
+    s->parts_cap = 3 * nb;
+    return MPS_OK;
+}
+
 /* Conjugate gradients preconditioned by AMG, IC(0) or symmetric Gauss-Seidel, warm-started
  * from x. Converged when ||b - A x|| <= pcg_tol ||b||. */
 static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
 {
     size_t nu = s->nu;
-    double *x = s->x, *r = s->r, *z = s->z, *d = s->d, *q = s->q, *dinv = s->dinv;
+    double *x = s->x, *dinv = s->dinv;
     int kind;
     MPS_TRY(precond_setup(s, &kind, e));
     if (kind == PRECOND_SGS) { /* only SGS reads D^-1 (AMG and IC(0) keep their own) */
@@ -761,6 +895,8 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
                 if ((size_t)s->rowi[k] == u)
                     dinv[u] = 1.0 / s->val[k];
     }
+    if (kind == PRECOND_AMG && !fmps_amg_team_ready(s->amg))
+        kind = PRECOND_SGS; /* a one-level hierarchy: never on a PPE of more than a few rows */
     double bn = sqrt(fmps_dot(s->b, s->b, nu));
     st->iterations = 0;
     if (bn == 0.0) {
@@ -768,32 +904,16 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         st->residual = 0.0;
         return MPS_OK;
     }
-    matvec(s, x, q);
-#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
-    for (size_t u = 0; u < nu; u++)
-        r[u] = s->b[u] - q[u];
-    precond(s, kind, r, z);
-    memcpy(d, z, nu * sizeof(double));
-    double rz = fmps_dot(r, z, nu), rn = sqrt(fmps_dot(r, r, nu)), tol = s->o.pcg_tol * bn;
-    long it = 0;
-    while (rn > tol && it < s->o.pcg_maxiter) {
-        matvec(s, d, q);
-        double dq = fmps_dot(d, q, nu);
-        if (!(dq > 0.0))
-            return mps_err_set(e, MPS_ERR_NUMERIC,
-                               "fluid.mps: PCG breakdown at iteration %ld (d.Ad = %g): PPE matrix not positive definite",
-                               it, dq);
-        rn = sqrt(cg_update(x, r, d, q, rz / dq, nu));
-        it++;
-        if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
-            break;
-        precond(s, kind, r, z);
-        double rz1 = fmps_dot(r, z, nu), bet = rz1 / rz;
-        rz = rz1;
-#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
-        for (size_t u = 0; u < nu; u++)
-            d[u] = z[u] + bet * d[u];
-    }
+    MPS_TRY(ensure_parts(s, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK, e));
+    double tol = s->o.pcg_tol * bn;
+    pcg_outcome out = {0};
+#pragma omp parallel if (nu > FMPS_PAR_MIN)
+    pcg_team(s, kind, tol, &out);
+    long it = out.iterations;
+    if (!(out.dq > 0.0))
+        return mps_err_set(e, MPS_ERR_NUMERIC,
+                           "fluid.mps: PCG breakdown at iteration %ld (d.Ad = %g): PPE matrix not positive definite",
+                           it, out.dq);
     st->iterations = it;
     if (kind == PRECOND_AMG) {
         st->amg_rebuilt = s->amg_built_now;
@@ -802,7 +922,7 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
             s->amg_build_iters = it;
     }
     st->residual = residual_norm(s, x);
-    if (!(rn <= tol) || !isfinite(st->residual))
+    if (!(out.rn <= tol) || !isfinite(st->residual))
         return mps_err_set(e, MPS_ERR_NUMERIC,
                            "fluid.mps: PCG did not converge: relative residual %.3g after %ld iterations "
                            "(pcg_tol %g, pcg_maxiter %ld). Raise [fluid] pcg_maxiter or use ppe_solver = cholmod",
