@@ -33,6 +33,14 @@
 
 #include "fmps_amg.h"
 
+/* The per-row and per-block kernels of the V-cycle are called from the serial and the team
+ * versions alike; inlined, so that neither pays a call per row. */
+#if defined(__GNUC__)
+#define AMG_INLINE inline __attribute__((always_inline))
+#else
+#define AMG_INLINE inline
+#endif
+
 /* FMPS_AMG_BLOCK (fmps_amg.h): the smoother's fixed blocks of rows.
  * BLOCK_SCHEDULE: the block loops are scheduled dynamically: a block reads only its own
  * rows' new values, so which thread sweeps it does not change a bit, and 7,200 rows (14
@@ -767,7 +775,7 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 /* ---- application ------------------------------------------------------------- */
 /* Forward Gauss-Seidel from x = 0 on one block: x_j = 0 for j > i and outside the
  * block, so only the block's strict lower part is touched: x = (D + L_B)^-1 b. */
-static void forward_block(const amg_level *L, size_t blk, const double *b, double *x)
+static AMG_INLINE void forward_block(const amg_level *L, size_t blk, const double *b, double *x)
 {
     const fmps_csr *A = &L->S;
     const int *lpos = L->lpos, *dpos = L->dpos, *idx = A->idx;
@@ -791,7 +799,7 @@ static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
 
 /* r = b - A x after the forward sweep: the block's lower part and diagonal cancel b, so
  * r_i = -(sum over the entries left of the block and right of the diagonal) a_ij x_j. */
-static void residual_rows(const amg_level *L, const double *x, double *r, size_t lo, size_t hi)
+static AMG_INLINE void residual_rows(const amg_level *L, const double *x, double *r, size_t lo, size_t hi)
 {
     const fmps_csr *A = &L->S;
     for (size_t i = lo; i < hi; i++) {
@@ -813,7 +821,7 @@ static void residual_after_forward(const amg_level *L, const double *x, double *
 }
 
 /* b_i minus the couplings of row i to other blocks, from the x before the sweep. */
-static double backward_offblock(const amg_level *L, const double *b, const double *x, size_t i)
+static AMG_INLINE double backward_offblock(const amg_level *L, const double *b, const double *x, size_t i)
 {
     const fmps_csr *A = &L->S;
     double s = b[i];
@@ -826,7 +834,7 @@ static double backward_offblock(const amg_level *L, const double *b, const doubl
 
 /* The backward sweep of one block: x_i += (t_i - sum over the block a_ij x_j) / a_ii from
  * the last row up (t: backward_offblock of the block's rows, indexed from its first row). */
-static void backward_block(const amg_level *L, size_t blk, const double *t, double *x)
+static AMG_INLINE void backward_block(const amg_level *L, size_t blk, const double *t, double *x)
 {
     const fmps_csr *A = &L->S;
     size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < A->n ? lo + FMPS_AMG_BLOCK : A->n;
@@ -872,7 +880,7 @@ static void dense_solve(const fmps_amg *a, size_t n, const double *b, double *x)
 
 /* Coarse entry c of R r with R = P^T stored by coarse rows: summed over fine rows in
  * ascending order, by one thread. */
-static double restrict_row(const amg_level *L, const double *r, size_t c)
+static AMG_INLINE double restrict_row(const amg_level *L, const double *r, size_t c)
 {
     const amg_mat *R = &L->R;
     double s = 0.0;
@@ -889,7 +897,7 @@ static void restrict_residual(const amg_level *L, const double *r, double *bc)
 }
 
 /* Row i of P x_c. */
-static double prolongate_row(const amg_level *L, const double *xc, size_t i)
+static AMG_INLINE double prolongate_row(const amg_level *L, const double *xc, size_t i)
 {
     const amg_mat *P = &L->P;
     double s = 0.0;

@@ -13,7 +13,10 @@
  *     one whose unknowns are renumbered, partly other nodes (Dirichlet set moved) and
  *     whose coefficients changed: CG still recovers the manufactured solution, the
  *     stale V-cycle is symmetric and positive, and it costs few more iterations than a
- *     fresh hierarchy (a wrong row mapping would lose the coarse correction). */
+ *     fresh hierarchy (a wrong row mapping would lose the coarse correction);
+ *  7. the team application (fmps_amg_forward_block + fmps_amg_team_finish inside one
+ *     parallel region, as the PPE's CG calls it) gives the bits of fmps_amg_apply with
+ *     1, 2 and 3 threads. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -126,6 +129,44 @@ static int pcg(const grid_matrix *A, fmps_amg *amg, const double *b, double *x, 
     return it < 500 ? it : -1;
 }
 
+/* z = M^-1 r by a team of nt threads, the way the PPE's one-region CG applies it. */
+static void team_apply(fmps_amg *amg, size_t n, const double *r, double *z, int nt)
+{
+#ifdef _OPENMP
+#pragma omp parallel num_threads(nt)
+#else
+    (void)nt;
+#endif
+    {
+        size_t lo, hi;
+        fmps_amg_team_blocks(n, &lo, &hi);
+        for (size_t blk = lo; blk < hi; blk++)
+            fmps_amg_forward_block(amg, blk, r, z);
+#ifdef _OPENMP
+#pragma omp barrier
+#endif
+        fmps_amg_team_finish(amg, r, z);
+    }
+}
+
+/* Check 7: the team application against fmps_amg_apply, bit for bit. The team version only
+ * regroups the same per-row operations (same summation order in every row), so any
+ * difference would be a race or a missing barrier, not rounding: exact equality. */
+static void check_team(fmps_amg *amg, size_t n, const double *r, const char *name, int m)
+{
+    double *z = malloc(n * sizeof(double)), *zt = malloc(n * sizeof(double));
+    fmps_amg_apply(amg, r, z);
+    for (int nt = 1; nt <= 3; nt++) {
+        for (size_t k = 0; k < n; k++)
+            zt[k] = -1.0; /* the team must overwrite every entry */
+        team_apply(amg, n, r, zt, nt);
+        CHECK(memcmp(z, zt, n * sizeof(double)) == 0, "%s m=%d: team V-cycle with %d threads differs from fmps_amg_apply",
+              name, m, nt);
+    }
+    free(z);
+    free(zt);
+}
+
 /* Solve A u = A u_exact and return the iteration count; checks 2 and 4 on the way. */
 static int solve_manufactured(int m, double radius, double (*w)(double), const char *name)
 {
@@ -162,6 +203,8 @@ static int solve_manufactured(int m, double radius, double (*w)(double), const c
     CHECK(fabs(s12 - s21) < 1e-10 * sqrt(dot(r1, z1, n) * dot(r2, z2, n)), "%s m=%d: M^-1 not symmetric (%g vs %g)",
           name, m, s12, s21);
     CHECK(dot(r1, z1, n) > 0.0 && dot(r2, z2, n) > 0.0, "%s m=%d: M^-1 not positive", name, m);
+    if (fmps_amg_team_ready(amg))
+        check_team(amg, n, r2, name, m);
 #ifdef _OPENMP
     /* Check 5 on the grids big enough to run the V-cycle's loops in parallel (> 4,096 rows):
      * exact equality, as any thread-dependent splitting of a sum changes the last bits. */
