@@ -217,20 +217,29 @@ static bool reset_marks(fmps_amg *a, size_t n)
 static size_t block_count(size_t n) { return (n + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK; }
 
 /* Diagonal of A and its inverse; false if a diagonal entry is missing or not positive
- * (rows are sorted by column, with one diagonal entry). */
+ * (rows are sorted by column, with one diagonal entry). Row-parallel: each row is written by
+ * one thread, so the result does not depend on the thread count (as for the smoother's
+ * matrix and spans below: the per-step part of a kept hierarchy, fmps_amg_reuse). */
 static bool level_diagonal(amg_level *L)
 {
     const fmps_csr *A = &L->A;
+    const int *ptr = A->ptr, *idx = A->idx;
+    const double *val = A->val;
+    double *diag = L->diag, *dinv = L->dinv;
+    bool ok = true;
+#pragma omp parallel for schedule(static) reduction(&& : ok) if (A->n > FMPS_AMG_PAR_MIN)
     for (size_t i = 0; i < A->n; i++) {
-        int k = A->ptr[i], end = A->ptr[i + 1];
-        while (k < end && (size_t)A->idx[k] < i)
+        int k = ptr[i], end = ptr[i + 1];
+        while (k < end && (size_t)idx[k] < i)
             k++;
-        if (k == end || (size_t)A->idx[k] != i || !(A->val[k] > 0.0))
-            return false;
-        L->diag[i] = A->val[k];
-        L->dinv[i] = 1.0 / A->val[k];
+        if (k == end || (size_t)idx[k] != i || !(val[k] > 0.0)) {
+            ok = false;
+            continue;
+        }
+        diag[i] = val[k];
+        dinv[i] = 1.0 / val[k];
     }
-    return true;
+    return ok;
 }
 
 /* SMOOTHER_FILTER. The finest level's smoother sweeps A_S: A with the couplings below
@@ -254,6 +263,16 @@ static double smoother_filter(int level)
     return level == 0 ? FMPS_AMG_SMOOTH_FILTER : 0.0;
 }
 
+/* Is entry k = (i, j) of A a weak coupling that A_S lumps into its diagonal? */
+static AMG_INLINE bool lumped_entry(const fmps_csr *A, const double *diag, double f2_di, size_t i, int k)
+{
+    size_t j = (size_t)A->idx[k];
+    double a = A->val[k];
+    return j != i && a * a < f2_di * diag[j];
+}
+
+/* A_S in two row-parallel passes: the kept entries of each row are counted, summed into the
+ * row pointers (serial, n additions), then filled; each row is written by one thread. */
 static bool build_smoother_matrix(amg_level *L, double filter)
 {
     const fmps_csr *A = &L->A;
@@ -267,28 +286,42 @@ static bool build_smoother_matrix(amg_level *L, double filter)
     const double f2 = filter * filter;
     const int *ap = A->ptr, *ai = A->idx;
     const double *av = A->val, *diag = L->diag;
-    int *sp = L->sm.ptr, *si = L->sm.idx, pos = 0;
+    int *sp = L->sm.ptr, *si = L->sm.idx;
     double *sv = L->sm.val;
-    for (size_t i = 0; i < n; i++) {
-        sp[i] = pos;
-        double f2_di = f2 * diag[i], lumped = 0.0;
-        int dk = -1;
-        for (int k = ap[i]; k < ap[i + 1]; k++) {
-            size_t j = (size_t)ai[k];
-            double a = av[k];
-            if (j != i && a * a < f2_di * diag[j]) {
-                lumped += a;
-                continue;
-            }
-            if (j == i)
-                dk = pos;
-            si[pos] = (int)j;
-            sv[pos++] = a;
+#pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
+    {
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            double f2_di = f2 * diag[i];
+            int kept = 0;
+            for (int k = ap[i]; k < ap[i + 1]; k++)
+                kept += !lumped_entry(A, diag, f2_di, i, k);
+            sp[i + 1] = kept;
         }
-        if (sv[dk] + lumped > 0.0)
-            sv[dk] += lumped;
+#pragma omp single
+        {
+            sp[0] = 0;
+            for (size_t i = 0; i < n; i++)
+                sp[i + 1] += sp[i];
+        }
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++) {
+            double f2_di = f2 * diag[i], lumped = 0.0;
+            int pos = sp[i], dk = -1;
+            for (int k = ap[i]; k < ap[i + 1]; k++) {
+                if (lumped_entry(A, diag, f2_di, i, k)) {
+                    lumped += av[k];
+                    continue;
+                }
+                if ((size_t)ai[k] == i)
+                    dk = pos;
+                si[pos] = ai[k];
+                sv[pos++] = av[k];
+            }
+            if (sv[dk] + lumped > 0.0)
+                sv[dk] += lumped;
+        }
     }
-    sp[n] = pos;
     L->S = (fmps_csr){.n = n, .ptr = sp, .idx = si, .val = sv};
     return true;
 }
@@ -300,6 +333,7 @@ static bool smoother_setup(amg_level *L, int level)
     if (!build_smoother_matrix(L, smoother_filter(level)))
         return false;
     const fmps_csr *S = &L->S;
+#pragma omp parallel for schedule(static) if (S->n > FMPS_AMG_PAR_MIN)
     for (size_t i = 0; i < S->n; i++) {
         size_t lo = i / FMPS_AMG_BLOCK * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK;
         int k = S->ptr[i], end = S->ptr[i + 1];
