@@ -28,7 +28,8 @@ struct fmps_ppe {
     cholmod_common cm;
     cholmod_factor *L;
     double *r, *z, *q, *d, *dinv; /* PCG work */
-    double *parts;   /* PCG: per-block partial sums of its dot products (3 per block) */
+    double *parts;   /* PCG: the heads of its three dot products' chunks (CHUNK_EXACT) */
+    size_t *part_end;/* ... and the row where each head ends */
     size_t parts_cap;
     double *lval;    /* IC(0) factor on the lower pattern (positions as in val) */
     int *diagpos;    /* position of the diagonal in each row */
@@ -94,6 +95,7 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->d);
     mps_free(s->dinv);
     mps_free(s->parts);
+    mps_free(s->part_end);
     mps_free(s->lval);
     mps_free(s->diagpos);
     mps_free(s->coef);
@@ -730,19 +732,57 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
  * separated by barriers, 8 per iteration with AMG (matrix-vector product and d.Aq; update
  * and ||r||^2 with the V-cycle's first sweep on the same blocks; 4 inside the V-cycle; r.z;
  * the new direction), where a fork and a join per loop cost 18 (docs/performance-fluid.md,
- * "Fifth round"). Dot products are summed per block, then over the blocks in their order,
- * by every thread alike: the same bits for any thread count, and every thread takes the
- * same decisions (convergence, breakdown) from them. */
+ * "Fifth round").
+ *
+ * CHUNK_EXACT: the dot products have the bits of fmps_dot (a sequential sum over each
+ * fixed chunk of FMPS_DOT_CHUNK rows, the chunks' sums added in order), whatever the
+ * thread count, so that the solve is bit-identical to the loop of one parallel region per
+ * kernel it replaces. The thread that owns a chunk's first row forms the chunk's sum over
+ * its own rows (the head) inside the phase; after the phase's barrier every thread
+ * continues each head over the chunk's remaining rows (those of the next thread: at most
+ * a chunk per thread boundary, 512 rows on the Lobovsky case) and adds the chunks up, the
+ * same operations in the same order on every thread, which therefore all take the same
+ * decisions (convergence, breakdown). */
 typedef struct pcg_outcome {
     long iterations;
     double rn, dq; /* final ||r||; d.Aq of a breakdown (not > 0), else 1 */
 } pcg_outcome;
 
-static double sum_parts(const double *part, size_t nb)
+_Static_assert(FMPS_DOT_CHUNK % FMPS_AMG_BLOCK == 0, "a dot-product chunk must be whole blocks (CHUNK_EXACT)");
+
+typedef struct chunk_dot {
+    double *head; /* per chunk: the sequential sum from its first row ... */
+    size_t *end;  /* ... up to this row (exclusive) */
+} chunk_dot;
+
+/* The running sum of a block of rows [lo, hi) of this thread (whose rows start at
+ * row_lo): true if the block belongs to the head of its chunk; *acc restarts at a chunk's
+ * first row. */
+static bool head_block(size_t lo, size_t row_lo, double *acc)
+{
+    size_t c0 = lo / FMPS_DOT_CHUNK * FMPS_DOT_CHUNK;
+    if (lo == c0)
+        *acc = 0.0;
+    return c0 >= row_lo;
+}
+
+static void head_store(const chunk_dot *cd, size_t lo, size_t hi, double acc)
+{
+    cd->head[lo / FMPS_DOT_CHUNK] = acc;
+    cd->end[lo / FMPS_DOT_CHUNK] = hi;
+}
+
+/* sum_k a_k b_k with fmps_dot's bits, from the heads (after the phase's barrier). */
+static double chunk_total(const chunk_dot *cd, const double *a, const double *b, size_t n)
 {
     double total = 0.0;
-    for (size_t k = 0; k < nb; k++)
-        total += part[k];
+    for (size_t c = 0; c * FMPS_DOT_CHUNK < n; c++) {
+        size_t c1 = (c + 1) * FMPS_DOT_CHUNK < n ? (c + 1) * FMPS_DOT_CHUNK : n;
+        double sum = cd->head[c];
+        for (size_t k = cd->end[c]; k < c1; k++)
+            sum += a[k] * b[k];
+        total += sum;
+    }
     return total;
 }
 
@@ -762,11 +802,11 @@ static void block_rows(size_t blk, size_t n, size_t *lo, size_t *hi)
 
 /* z = M^-1 r on this thread's blocks and r.z: AMG by the team (its first sweep was done
  * with the update of r), IC(0) and SGS by one thread. Ends with a barrier. */
-static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, double *part)
+static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, const chunk_dot *cd)
 {
-    size_t nu = s->nu;
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     const double *r = s->r;
-    double *z = s->z;
+    double *z = s->z, acc = 0.0;
     if (kind == PRECOND_AMG)
         fmps_amg_team_finish(s->amg, r, z);
     else {
@@ -776,27 +816,28 @@ static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, 
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
         block_rows(blk, nu, &lo, &hi);
-        double sum = 0.0;
+        if (!head_block(lo, row_lo, &acc))
+            continue;
         for (size_t u = lo; u < hi; u++)
-            sum += r[u] * z[u];
-        part[blk] = sum;
+            acc += r[u] * z[u];
+        head_store(cd, lo, hi, acc);
     }
 #pragma omp barrier
-    return sum_parts(part, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK);
+    return chunk_total(cd, r, z, nu);
 }
 
 /* r = b - A x (or, after the first, r -= alpha q with x += alpha d) on this thread's blocks,
- * ||r||^2 per block, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
+ * ||r||^2, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
 static double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
-                            double *part)
+                            const chunk_dot *cd)
 {
-    size_t nu = s->nu;
-    double *x = s->x, *r = s->r;
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
+    double *x = s->x, *r = s->r, acc = 0.0;
     const double *b = s->b, *d = s->d, *q = s->q;
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
         block_rows(blk, nu, &lo, &hi);
-        double sum = 0.0;
+        bool head = head_block(lo, row_lo, &acc);
         for (size_t u = lo; u < hi; u++) {
             if (first)
                 r[u] = b[u] - matvec_row(s, x, u);
@@ -804,34 +845,36 @@ static double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool 
                 x[u] += alpha * d[u];
                 r[u] -= alpha * q[u];
             }
-            sum += r[u] * r[u];
+            acc += r[u] * r[u];
         }
-        part[blk] = sum;
+        if (head)
+            head_store(cd, lo, hi, acc);
         if (kind == PRECOND_AMG)
             fmps_amg_forward_block(s->amg, blk, r, s->z);
     }
 #pragma omp barrier
-    return sum_parts(part, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK);
+    return chunk_total(cd, r, r, nu);
 }
 
 /* q = A d and d.q on this thread's blocks. Ends with a barrier. */
-static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, double *part)
+static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
 {
-    size_t nu = s->nu;
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     const double *d = s->d;
-    double *q = s->q;
+    double *q = s->q, acc = 0.0;
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
         block_rows(blk, nu, &lo, &hi);
-        double sum = 0.0;
+        bool head = head_block(lo, row_lo, &acc);
         for (size_t u = lo; u < hi; u++) {
             q[u] = matvec_row(s, d, u);
-            sum += d[u] * q[u];
+            acc += d[u] * q[u];
         }
-        part[blk] = sum;
+        if (head)
+            head_store(cd, lo, hi, acc);
     }
 #pragma omp barrier
-    return sum_parts(part, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK);
+    return chunk_total(cd, d, q, nu);
 }
 
 /* d = z + beta d on this thread's blocks. Ends with a barrier. */
@@ -846,22 +889,23 @@ static void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
 /* The CG loop, run by every thread of the region (PCG_TEAM). */
 static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
 {
-    size_t nu = s->nu, nb = (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK, blo, bhi;
-    double *part_rr = s->parts, *part_rz = s->parts + nb, *part_dq = s->parts + 2 * nb;
+    size_t nu = s->nu, nc = (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, blo, bhi;
+    const chunk_dot rr = {s->parts, s->part_end}, rz_dot = {s->parts + nc, s->part_end + nc},
+                    dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc};
     fmps_amg_team_blocks(nu, &blo, &bhi);
-    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, part_rr));
-    double rz = team_precond(s, kind, blo, bhi, part_rz), dq = 1.0;
+    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, &rr));
+    double rz = team_precond(s, kind, blo, bhi, &rz_dot), dq = 1.0;
     team_direction(s, blo, bhi, 0.0);
     long it = 0;
     while (rn > tol && it < s->o.pcg_maxiter) {
-        dq = team_matvec(s, blo, bhi, part_dq);
+        dq = team_matvec(s, blo, bhi, &dq_dot);
         if (!(dq > 0.0))
             break;
-        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, part_rr));
+        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, &rr));
         it++;
         if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
             break;
-        double rz1 = team_precond(s, kind, blo, bhi, part_rz), beta = rz1 / rz;
+        double rz1 = team_precond(s, kind, blo, bhi, &rz_dot), beta = rz1 / rz;
         rz = rz1;
         team_direction(s, blo, bhi, beta);
     }
@@ -869,14 +913,17 @@ static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
     *out = (pcg_outcome){.iterations = it, .rn = rn, .dq = dq};
 }
 
-static mps_status ensure_parts(fmps_ppe *s, size_t nb, mps_err *e)
+static mps_status ensure_parts(fmps_ppe *s, size_t nc, mps_err *e)
 {
-    if (3 * nb <= s->parts_cap)
+    if (3 * nc <= s->parts_cap)
         return MPS_OK;
     mps_free(s->parts);
-    if (!(s->parts = mps_alloc(3 * nb * sizeof(double) + 8)))
+    mps_free(s->part_end);
+    s->parts = mps_alloc(3 * nc * sizeof(double) + 8);
+    s->part_end = mps_alloc(3 * nc * sizeof(size_t) + 8);
+    if (!s->parts || !s->part_end)
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG, %zu unknowns)", s->nu);
-    s->parts_cap = 3 * nb;
+    s->parts_cap = 3 * nc;
     return MPS_OK;
 }
 
@@ -904,7 +951,7 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         st->residual = 0.0;
         return MPS_OK;
     }
-    MPS_TRY(ensure_parts(s, (nu + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK, e));
+    MPS_TRY(ensure_parts(s, (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, e));
     double tol = s->o.pcg_tol * bn;
     pcg_outcome out = {0};
 #pragma omp parallel if (nu > FMPS_PAR_MIN)
