@@ -78,6 +78,7 @@ typedef struct amg_level {
     amg_mat R;      /* restriction P^T (rows: next level), so that restriction is a row-wise gather */
     fmps_csr S;     /* the smoother's matrix: A, or A_S (weak couplings lumped) in own storage sm */
     amg_mat sm;
+    amg_mat sm_rows; /* scratch of build_smoother_matrix: each row of A_S at A's row start */
     double *diag, *dinv, *sdinv, *x, *b, *r; /* diagonal of A and its inverse; 1 / diagonal of S */
     int *agg, *dpos; /* aggregate of each row; position of the diagonal in each (sorted) row */
     int *lpos, *hpos; /* each row's entries of S in its own smoother block: [lpos, hpos); dpos: S's diagonal */
@@ -178,6 +179,7 @@ void fmps_amg_destroy(fmps_amg **pa)
         mat_free(&L->P);
         mat_free(&L->R);
         mat_free(&L->sm);
+        mat_free(&L->sm_rows);
         mps_free(L->sdinv);
         mps_free(L->diag);
         mps_free(L->dinv);
@@ -263,16 +265,10 @@ static double smoother_filter(int level)
     return level == 0 ? FMPS_AMG_SMOOTH_FILTER : 0.0;
 }
 
-/* Is entry k = (i, j) of A a weak coupling that A_S lumps into its diagonal? */
-static AMG_INLINE bool lumped_entry(const fmps_csr *A, const double *diag, double f2_di, size_t i, int k)
-{
-    size_t j = (size_t)A->idx[k];
-    double a = A->val[k];
-    return j != i && a * a < f2_di * diag[j];
-}
-
-/* A_S in two row-parallel passes: the kept entries of each row are counted, summed into the
- * row pointers (serial, n additions), then filled; each row is written by one thread. */
+/* A_S, row-parallel in one pass over A: each row is filtered into the scratch at A's row
+ * start (a row of A_S is never longer than A's), its length counted, then the rows are
+ * moved together behind the row pointers (a serial prefix sum of n lengths). Each row is
+ * written by one thread: the same matrix for any thread count. */
 static bool build_smoother_matrix(amg_level *L, double filter)
 {
     const fmps_csr *A = &L->A;
@@ -281,22 +277,34 @@ static bool build_smoother_matrix(amg_level *L, double filter)
         return true;
     }
     size_t n = A->n;
-    if (!mat_reserve(&L->sm, n, (size_t)A->ptr[n]))
+    if (!mat_reserve(&L->sm, n, (size_t)A->ptr[n]) || !mat_reserve(&L->sm_rows, n, (size_t)A->ptr[n]))
         return false;
     const double f2 = filter * filter;
     const int *ap = A->ptr, *ai = A->idx;
     const double *av = A->val, *diag = L->diag;
-    int *sp = L->sm.ptr, *si = L->sm.idx;
-    double *sv = L->sm.val;
+    int *sp = L->sm.ptr, *si = L->sm.idx, *ti = L->sm_rows.idx;
+    double *sv = L->sm.val, *tv = L->sm_rows.val;
 #pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
     {
 #pragma omp for schedule(static)
         for (size_t i = 0; i < n; i++) {
-            double f2_di = f2 * diag[i];
-            int kept = 0;
-            for (int k = ap[i]; k < ap[i + 1]; k++)
-                kept += !lumped_entry(A, diag, f2_di, i, k);
-            sp[i + 1] = kept;
+            double f2_di = f2 * diag[i], lumped = 0.0;
+            int pos = ap[i], dk = -1;
+            for (int k = ap[i]; k < ap[i + 1]; k++) {
+                size_t j = (size_t)ai[k];
+                double a = av[k];
+                if (j != i && a * a < f2_di * diag[j]) {
+                    lumped += a;
+                    continue;
+                }
+                if (j == i)
+                    dk = pos;
+                ti[pos] = (int)j;
+                tv[pos++] = a;
+            }
+            if (tv[dk] + lumped > 0.0)
+                tv[dk] += lumped;
+            sp[i + 1] = pos - ap[i];
         }
 #pragma omp single
         {
@@ -306,20 +314,9 @@ static bool build_smoother_matrix(amg_level *L, double filter)
         }
 #pragma omp for schedule(static)
         for (size_t i = 0; i < n; i++) {
-            double f2_di = f2 * diag[i], lumped = 0.0;
-            int pos = sp[i], dk = -1;
-            for (int k = ap[i]; k < ap[i + 1]; k++) {
-                if (lumped_entry(A, diag, f2_di, i, k)) {
-                    lumped += av[k];
-                    continue;
-                }
-                if ((size_t)ai[k] == i)
-                    dk = pos;
-                si[pos] = ai[k];
-                sv[pos++] = av[k];
-            }
-            if (sv[dk] + lumped > 0.0)
-                sv[dk] += lumped;
+            size_t len = (size_t)(sp[i + 1] - sp[i]);
+            memcpy(si + sp[i], ti + ap[i], len * sizeof(int));
+            memcpy(sv + sp[i], tv + ap[i], len * sizeof(double));
         }
     }
     L->S = (fmps_csr){.n = n, .ptr = sp, .idx = si, .val = sv};

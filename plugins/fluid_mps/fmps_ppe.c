@@ -755,16 +755,11 @@ typedef struct chunk_dot {
     size_t *end;  /* ... up to this row (exclusive) */
 } chunk_dot;
 
-/* The running sum of a block of rows [lo, hi) of this thread (whose rows start at
- * row_lo): true if the block belongs to the head of its chunk; *acc restarts at a chunk's
- * first row. */
-static bool head_block(size_t lo, size_t row_lo, double *acc)
-{
-    size_t c0 = lo / FMPS_DOT_CHUNK * FMPS_DOT_CHUNK;
-    if (lo == c0)
-        *acc = 0.0;
-    return c0 >= row_lo;
-}
+/* Does the block starting at row lo of this thread (whose rows start at row_lo) belong to
+ * the head of its chunk? (Its sum then continues the previous block's, or starts at 0.0 at
+ * the chunk's first row: chunk_starts.) */
+static inline bool head_block(size_t lo, size_t row_lo) { return lo / FMPS_DOT_CHUNK * FMPS_DOT_CHUNK >= row_lo; }
+static inline bool chunk_starts(size_t lo) { return lo % FMPS_DOT_CHUNK == 0; }
 
 static void head_store(const chunk_dot *cd, size_t lo, size_t hi, double acc)
 {
@@ -786,11 +781,18 @@ static double chunk_total(const chunk_dot *cd, const double *a, const double *b,
     return total;
 }
 
-static inline double matvec_row(const fmps_ppe *s, const double *x, size_t u)
+/* The CSR arrays in locals: the compiler cannot tell that the stores of a phase leave the
+ * members of the fmps_ppe unchanged, and would reload them for every row. */
+typedef struct csr_view {
+    const int *ptr, *idx;
+    const double *val;
+} csr_view;
+
+static inline double matvec_row(csr_view A, const double *x, size_t u)
 {
     double sum = 0.0;
-    for (int k = s->colp[u]; k < s->colp[u + 1]; k++)
-        sum += s->val[k] * x[s->rowi[k]];
+    for (int k = A.ptr[u]; k < A.ptr[u + 1]; k++)
+        sum += A.val[k] * x[A.idx[k]];
     return sum;
 }
 
@@ -816,11 +818,12 @@ static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, 
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
         block_rows(blk, nu, &lo, &hi);
-        if (!head_block(lo, row_lo, &acc))
+        if (!head_block(lo, row_lo))
             continue;
+        double sum = chunk_starts(lo) ? 0.0 : acc;
         for (size_t u = lo; u < hi; u++)
-            acc += r[u] * z[u];
-        head_store(cd, lo, hi, acc);
+            sum += r[u] * z[u];
+        head_store(cd, lo, hi, acc = sum);
     }
 #pragma omp barrier
     return chunk_total(cd, r, z, nu);
@@ -834,21 +837,25 @@ static double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool 
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     double *x = s->x, *r = s->r, acc = 0.0;
     const double *b = s->b, *d = s->d, *q = s->q;
+    const csr_view A = {s->colp, s->rowi, s->val};
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
         block_rows(blk, nu, &lo, &hi);
-        bool head = head_block(lo, row_lo, &acc);
-        for (size_t u = lo; u < hi; u++) {
-            if (first)
-                r[u] = b[u] - matvec_row(s, x, u);
-            else {
+        double sum = chunk_starts(lo) ? 0.0 : acc;
+        if (first)
+            for (size_t u = lo; u < hi; u++) {
+                r[u] = b[u] - matvec_row(A, x, u);
+                sum += r[u] * r[u];
+            }
+        else
+            for (size_t u = lo; u < hi; u++) {
                 x[u] += alpha * d[u];
                 r[u] -= alpha * q[u];
+                sum += r[u] * r[u];
             }
-            acc += r[u] * r[u];
-        }
-        if (head)
-            head_store(cd, lo, hi, acc);
+        if (head_block(lo, row_lo))
+            head_store(cd, lo, hi, sum);
+        acc = sum;
         if (kind == PRECOND_AMG)
             fmps_amg_forward_block(s->amg, blk, r, s->z);
     }
@@ -862,16 +869,18 @@ static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     const double *d = s->d;
     double *q = s->q, acc = 0.0;
+    const csr_view A = {s->colp, s->rowi, s->val};
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
         block_rows(blk, nu, &lo, &hi);
-        bool head = head_block(lo, row_lo, &acc);
+        double sum = chunk_starts(lo) ? 0.0 : acc;
         for (size_t u = lo; u < hi; u++) {
-            q[u] = matvec_row(s, d, u);
-            acc += d[u] * q[u];
+            q[u] = matvec_row(A, d, u);
+            sum += d[u] * q[u];
         }
-        if (head)
-            head_store(cd, lo, hi, acc);
+        if (head_block(lo, row_lo))
+            head_store(cd, lo, hi, sum);
+        acc = sum;
     }
 #pragma omp barrier
     return chunk_total(cd, d, q, nu);
@@ -881,8 +890,10 @@ static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *
 static void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
 {
     size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
+    double *d = s->d;
+    const double *z = s->z;
     for (size_t u = lo; u < hi; u++)
-        s->d[u] = s->z[u] + beta * s->d[u];
+        d[u] = z[u] + beta * d[u];
 #pragma omp barrier
 }
 
