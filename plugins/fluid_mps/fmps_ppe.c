@@ -743,6 +743,15 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
  * a chunk per thread boundary, 512 rows on the Lobovsky case) and adds the chunks up, the
  * same operations in the same order on every thread, which therefore all take the same
  * decisions (convergence, breakdown). */
+/* PHASE_NOINLINE: a phase is a function of its own; inlined into the CG loop, its inner
+ * loops ran out of registers (the matrix-vector product reloaded its array bases from
+ * the stack: +20 % instructions in the solve's vector work, callgrind). */
+#if defined(__GNUC__)
+#define PHASE_NOINLINE __attribute__((noinline))
+#else
+#define PHASE_NOINLINE
+#endif
+
 typedef struct pcg_outcome {
     long iterations;
     double rn, dq; /* final ||r||; d.Aq of a breakdown (not > 0), else 1 */
@@ -804,7 +813,7 @@ static void block_rows(size_t blk, size_t n, size_t *lo, size_t *hi)
 
 /* z = M^-1 r on this thread's blocks and r.z: AMG by the team (its first sweep was done
  * with the update of r), IC(0) and SGS by one thread. Ends with a barrier. */
-static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, const chunk_dot *cd)
+static PHASE_NOINLINE double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, const chunk_dot *cd)
 {
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     const double *r = s->r;
@@ -831,7 +840,7 @@ static double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, 
 
 /* r = b - A x (or, after the first, r -= alpha q with x += alpha d) on this thread's blocks,
  * ||r||^2, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
-static double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
+static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
                             const chunk_dot *cd)
 {
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
@@ -864,7 +873,7 @@ static double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool 
 }
 
 /* q = A d and d.q on this thread's blocks. Ends with a barrier. */
-static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
 {
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     const double *d = s->d;
@@ -887,7 +896,7 @@ static double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *
 }
 
 /* d = z + beta d on this thread's blocks. Ends with a barrier. */
-static void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
+static PHASE_NOINLINE void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
 {
     size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
     double *d = s->d;
