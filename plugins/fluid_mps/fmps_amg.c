@@ -40,6 +40,11 @@
 #else
 #define AMG_INLINE inline
 #endif
+#if defined(__GNUC__)
+#define TEAM_PHASE __attribute__((noinline))
+#else
+#define TEAM_PHASE
+#endif
 
 /* FMPS_AMG_BLOCK (fmps_amg.h): the smoother's fixed blocks of rows.
  * BLOCK_SCHEDULE: the block loops are scheduled dynamically: a block reads only its own
@@ -992,6 +997,79 @@ static void team_vcycle(fmps_amg *a, int l, const double *b, double *x);
  * restriction, the coarse cycle, prolongation and this thread's blocks of the backward
  * sweep. The prolongated x goes to a copy (the level's r, consumed by then), so the
  * backward sweep's couplings to other blocks read values no thread is writing. */
+/* The team's loops over rows [lo, hi) of a level, with the level's arrays in locals: the
+ * stores into the vectors could alias the members of the level for the compiler, which
+ * then reloads them for every row (+4 % instructions in the V-cycle, callgrind). Each
+ * computes exactly what the per-row kernels above compute. */
+static TEAM_PHASE void team_residual_rows(const amg_level *L, const double *x, double *r, size_t lo, size_t hi)
+{
+    const int *ptr = L->S.ptr, *idx = L->S.idx, *lpos = L->lpos, *dpos = L->dpos;
+    const double *val = L->S.val;
+    for (size_t i = lo; i < hi; i++) {
+        double s = 0.0;
+        for (int k = ptr[i]; k < lpos[i]; k++)
+            s -= val[k] * x[idx[k]];
+        for (int k = dpos[i] + 1; k < ptr[i + 1]; k++)
+            s -= val[k] * x[idx[k]];
+        r[i] = s;
+    }
+}
+
+static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double *bc)
+{
+    const int *ptr = L->R.ptr, *idx = L->R.idx;
+    const double *val = L->R.val;
+#pragma omp for schedule(static)
+    for (size_t c = 0; c < L->R.n; c++) {
+        double s = 0.0;
+        for (int k = ptr[c]; k < ptr[c + 1]; k++)
+            s += val[k] * r[idx[k]];
+        bc[c] = s;
+    }
+}
+
+/* y = x + P x_c on rows [lo, hi). */
+static TEAM_PHASE void team_prolongate(const amg_level *L, const double *xc, const double *x, double *y, size_t lo,
+                                       size_t hi)
+{
+    const int *ptr = L->P.ptr, *idx = L->P.idx;
+    const double *val = L->P.val;
+    for (size_t i = lo; i < hi; i++) {
+        double s = 0.0;
+        for (int k = ptr[i]; k < ptr[i + 1]; k++)
+            s += val[k] * xc[idx[k]];
+        y[i] = x[i] + s;
+    }
+}
+
+/* The backward sweep of blocks [blo, bhi) from the prolongated y into x (gs_backward). */
+static TEAM_PHASE void team_backward(const amg_level *L, const double *b, const double *y, double *x, size_t blo,
+                                     size_t bhi)
+{
+    const int *ptr = L->S.ptr, *idx = L->S.idx, *lpos = L->lpos, *hpos = L->hpos;
+    const double *val = L->S.val, *sdinv = L->sdinv;
+    size_t n = L->S.n;
+    double t[FMPS_AMG_BLOCK];
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t b0 = blk * FMPS_AMG_BLOCK, b1 = b0 + FMPS_AMG_BLOCK < n ? b0 + FMPS_AMG_BLOCK : n;
+        for (size_t i = b0; i < b1; i++) {
+            double s = b[i];
+            for (int k = ptr[i]; k < lpos[i]; k++)
+                s -= val[k] * y[idx[k]];
+            for (int k = hpos[i]; k < ptr[i + 1]; k++)
+                s -= val[k] * y[idx[k]];
+            t[i - b0] = s;
+            x[i] = y[i];
+        }
+        for (size_t i = b1; i-- > b0;) {
+            double s = t[i - b0];
+            for (int k = lpos[i]; k < hpos[i]; k++)
+                s -= val[k] * x[idx[k]];
+            x[i] += s * sdinv[i];
+        }
+    }
+}
+
 static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
 {
     amg_level *L = &a->lev[l], *C = &a->lev[l + 1];
@@ -999,24 +1077,13 @@ static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
     fmps_amg_team_blocks(n, &blo, &bhi);
     size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
     double *y = L->r;
-    residual_rows(L, x, y, lo, hi);
+    team_residual_rows(L, x, y, lo, hi);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (size_t c = 0; c < L->R.n; c++)
-        C->b[c] = restrict_row(L, y, c);
+    team_restrict(L, y, C->b); /* ends with the loop's barrier */
     team_vcycle(a, l + 1, C->b, C->x);
-    for (size_t i = lo; i < hi; i++)
-        y[i] = x[i] + prolongate_row(L, C->x, i);
+    team_prolongate(L, C->x, x, y, lo, hi);
 #pragma omp barrier
-    double t[FMPS_AMG_BLOCK];
-    for (size_t blk = blo; blk < bhi; blk++) {
-        size_t b0 = blk * FMPS_AMG_BLOCK, b1 = b0 + FMPS_AMG_BLOCK < n ? b0 + FMPS_AMG_BLOCK : n;
-        for (size_t i = b0; i < b1; i++) {
-            t[i - b0] = backward_offblock(L, b, y, i);
-            x[i] = y[i];
-        }
-        backward_block(L, blk, t, x);
-    }
+    team_backward(L, b, y, x, blo, bhi);
 }
 
 /* The whole V-cycle of level l by the team; ends with a barrier. */
