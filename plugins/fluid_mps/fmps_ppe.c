@@ -1,6 +1,7 @@
 /* fluid.mps — the pressure Poisson equation (Eq. 4): free-surface detection,
  * assembly once per step into a symmetric CSC matrix, and its solution by
- * CHOLMOD (default) or a warm-started CG preconditioned by symmetric Gauss-Seidel.
+ * CHOLMOD (default) or a warm-started CG preconditioned by AMG, IC(0) or symmetric
+ * Gauss-Seidel, run in one parallel region per solve (PCG_TEAM).
  *
  * Scaled form solved here (multiply Eq. 4 by -rho/dt):
  *   sum_j a_ij (p_i - p_j) + kappa p_i = b_i,  a_ij = lap_k1 / d_ij^2 h(r_ij),
