@@ -29,7 +29,7 @@ struct fmps_ppe {
     cholmod_common cm;
     cholmod_factor *L;
     double *r, *z, *q, *d, *dinv; /* PCG work */
-    double *parts;   /* PCG: the heads of its three dot products' chunks (CHUNK_EXACT) */
+    double *parts;   /* PCG: the heads of its dot products' chunks (CHUNK_EXACT), 4 sets */
     size_t *part_end;/* ... and the row where each head ends */
     size_t parts_cap;
     double *lval;    /* IC(0) factor on the lower pattern (positions as in val) */
@@ -756,6 +756,7 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
 typedef struct pcg_outcome {
     long iterations;
     double rn, dq; /* final ||r||; d.Aq of a breakdown (not > 0), else 1 */
+    double true_rn; /* ||b - A x|| of the final x, recomputed (residual_norm's bits) */
 } pcg_outcome;
 
 _Static_assert(FMPS_DOT_CHUNK % FMPS_AMG_BLOCK == 0, "a dot-product chunk must be whole blocks (CHUNK_EXACT)");
@@ -907,12 +908,39 @@ static PHASE_NOINLINE void team_direction(fmps_ppe *s, size_t blo, size_t bhi, d
 #pragma omp barrier
 }
 
+/* ||A x - b|| with residual_norm's bits, on the team (the final check of a solve). */
+static PHASE_NOINLINE double team_true_residual(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+{
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
+    const double *x = s->x, *b = s->b;
+    double *q = s->q, acc = 0.0;
+    const csr_view A = {s->colp, s->rowi, s->val};
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = chunk_starts(lo) ? 0.0 : acc;
+        for (size_t u = lo; u < hi; u++) {
+            q[u] = matvec_row(A, x, u);
+            q[u] -= b[u];
+            sum += q[u] * q[u];
+        }
+        if (head_block(lo, row_lo))
+            head_store(cd, lo, hi, sum);
+        acc = sum;
+    }
+#pragma omp barrier
+    return sqrt(chunk_total(cd, q, q, nu));
+}
+
 /* The CG loop, run by every thread of the region (PCG_TEAM). */
 static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
 {
     size_t nu = s->nu, nc = (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, blo, bhi;
+    /* four sets of heads: a phase's heads are read by all threads after its barrier, so the
+     * next phase that writes the same set must be at least one barrier later */
     const chunk_dot rr = {s->parts, s->part_end}, rz_dot = {s->parts + nc, s->part_end + nc},
-                    dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc};
+                    dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc},
+                    check = {s->parts + 3 * nc, s->part_end + 3 * nc};
     fmps_amg_team_blocks(nu, &blo, &bhi);
     double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, &rr));
     double rz = team_precond(s, kind, blo, bhi, &rz_dot), dq = 1.0;
@@ -930,21 +958,22 @@ static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
         rz = rz1;
         team_direction(s, blo, bhi, beta);
     }
+    double true_rn = team_true_residual(s, blo, bhi, &check);
 #pragma omp masked
-    *out = (pcg_outcome){.iterations = it, .rn = rn, .dq = dq};
+    *out = (pcg_outcome){.iterations = it, .rn = rn, .dq = dq, .true_rn = true_rn};
 }
 
 static mps_status ensure_parts(fmps_ppe *s, size_t nc, mps_err *e)
 {
-    if (3 * nc <= s->parts_cap)
+    if (4 * nc <= s->parts_cap)
         return MPS_OK;
     mps_free(s->parts);
     mps_free(s->part_end);
-    s->parts = mps_alloc(3 * nc * sizeof(double) + 8);
-    s->part_end = mps_alloc(3 * nc * sizeof(size_t) + 8);
+    s->parts = mps_alloc(4 * nc * sizeof(double) + 8);
+    s->part_end = mps_alloc(4 * nc * sizeof(size_t) + 8);
     if (!s->parts || !s->part_end)
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG, %zu unknowns)", s->nu);
-    s->parts_cap = 3 * nc;
+    s->parts_cap = 4 * nc;
     return MPS_OK;
 }
 
@@ -989,7 +1018,7 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         if (s->amg_built_now)
             s->amg_build_iters = it;
     }
-    st->residual = residual_norm(s, x);
+    st->residual = out.true_rn / bn; /* residual_norm(s, x), formed by the team */
     if (!(out.rn <= tol) || !isfinite(st->residual))
         return mps_err_set(e, MPS_ERR_NUMERIC,
                            "fluid.mps: PCG did not converge: relative residual %.3g after %ld iterations "
