@@ -227,25 +227,26 @@ static size_t block_count(size_t n) { return (n + FMPS_AMG_BLOCK - 1) / FMPS_AMG
  * (rows are sorted by column, with one diagonal entry). Row-parallel: each row is written by
  * one thread, so the result does not depend on the thread count (as for the smoother's
  * matrix and spans below: the per-step part of a kept hierarchy, fmps_amg_reuse). */
+static AMG_INLINE bool diag_row(amg_level *L, size_t i)
+{
+    const int *ptr = L->A.ptr, *idx = L->A.idx;
+    const double *val = L->A.val;
+    int k = ptr[i], end = ptr[i + 1];
+    while (k < end && (size_t)idx[k] < i)
+        k++;
+    if (k == end || (size_t)idx[k] != i || !(val[k] > 0.0))
+        return false;
+    L->diag[i] = val[k];
+    L->dinv[i] = 1.0 / val[k];
+    return true;
+}
+
 static bool level_diagonal(amg_level *L)
 {
-    const fmps_csr *A = &L->A;
-    const int *ptr = A->ptr, *idx = A->idx;
-    const double *val = A->val;
-    double *diag = L->diag, *dinv = L->dinv;
     bool ok = true;
-#pragma omp parallel for schedule(static) reduction(&& : ok) if (A->n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < A->n; i++) {
-        int k = ptr[i], end = ptr[i + 1];
-        while (k < end && (size_t)idx[k] < i)
-            k++;
-        if (k == end || (size_t)idx[k] != i || !(val[k] > 0.0)) {
-            ok = false;
-            continue;
-        }
-        diag[i] = val[k];
-        dinv[i] = 1.0 / val[k];
-    }
+#pragma omp parallel for schedule(static) reduction(&& : ok) if (L->A.n > FMPS_AMG_PAR_MIN)
+    for (size_t i = 0; i < L->A.n; i++)
+        ok = diag_row(L, i) && ok;
     return ok;
 }
 
@@ -274,82 +275,142 @@ static double smoother_filter(int level)
  * start (a row of A_S is never longer than A's), its length counted, then the rows are
  * moved together behind the row pointers (a serial prefix sum of n lengths). Each row is
  * written by one thread: the same matrix for any thread count. */
-static bool build_smoother_matrix(amg_level *L, double filter)
+static AMG_INLINE void filter_row(amg_level *L, double f2, size_t i)
 {
-    const fmps_csr *A = &L->A;
-    if (!(filter > 0.0)) {
-        L->S = *A;
-        return true;
+    const int *ap = L->A.ptr, *ai = L->A.idx;
+    const double *av = L->A.val, *diag = L->diag;
+    int *ti = L->sm_rows.idx;
+    double *tv = L->sm_rows.val;
+    double f2_di = f2 * diag[i], lumped = 0.0;
+    int pos = ap[i], dk = -1;
+    for (int k = ap[i]; k < ap[i + 1]; k++) {
+        size_t j = (size_t)ai[k];
+        double a = av[k];
+        if (j != i && a * a < f2_di * diag[j]) {
+            lumped += a;
+            continue;
+        }
+        if (j == i)
+            dk = pos;
+        ti[pos] = (int)j;
+        tv[pos++] = a;
     }
-    size_t n = A->n;
-    if (!mat_reserve(&L->sm, n, (size_t)A->ptr[n]) || !mat_reserve(&L->sm_rows, n, (size_t)A->ptr[n]))
+    if (tv[dk] + lumped > 0.0)
+        tv[dk] += lumped;
+    L->sm.ptr[i + 1] = pos - ap[i];
+}
+
+static AMG_INLINE void move_row(amg_level *L, size_t i)
+{
+    const int *sp = L->sm.ptr;
+    size_t len = (size_t)(sp[i + 1] - sp[i]), from = (size_t)L->A.ptr[i];
+    memcpy(L->sm.idx + sp[i], L->sm_rows.idx + from, len * sizeof(int));
+    memcpy(L->sm.val + sp[i], L->sm_rows.val + from, len * sizeof(double));
+}
+
+static void prefix_rows(int *sp, size_t n)
+{
+    sp[0] = 0;
+    for (size_t i = 0; i < n; i++)
+        sp[i + 1] += sp[i];
+}
+
+/* 1 / diagonal of S, position of the diagonal and the span of row i's own smoother block. */
+static AMG_INLINE void span_row(amg_level *L, size_t i)
+{
+    const fmps_csr *S = &L->S;
+    size_t lo = i / FMPS_AMG_BLOCK * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK;
+    int k = S->ptr[i], end = S->ptr[i + 1];
+    while (k < end && (size_t)S->idx[k] < lo)
+        k++;
+    L->lpos[i] = k;
+    while (k < end && (size_t)S->idx[k] < i)
+        k++;
+    L->dpos[i] = k;
+    L->sdinv[i] = 1.0 / S->val[k];
+    while (k < end && (size_t)S->idx[k] < hi)
+        k++;
+    L->hpos[i] = k;
+}
+
+static bool reserve_smoother_matrix(amg_level *L)
+{
+    size_t n = L->A.n, nnz = (size_t)L->A.ptr[n];
+    if (!mat_reserve(&L->sm, n, nnz) || !mat_reserve(&L->sm_rows, n, nnz))
         return false;
-    const double f2 = filter * filter;
-    const int *ap = A->ptr, *ai = A->idx;
-    const double *av = A->val, *diag = L->diag;
-    int *sp = L->sm.ptr, *si = L->sm.idx, *ti = L->sm_rows.idx;
-    double *sv = L->sm.val, *tv = L->sm_rows.val;
-#pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
-    {
-#pragma omp for schedule(static)
-        for (size_t i = 0; i < n; i++) {
-            double f2_di = f2 * diag[i], lumped = 0.0;
-            int pos = ap[i], dk = -1;
-            for (int k = ap[i]; k < ap[i + 1]; k++) {
-                size_t j = (size_t)ai[k];
-                double a = av[k];
-                if (j != i && a * a < f2_di * diag[j]) {
-                    lumped += a;
-                    continue;
-                }
-                if (j == i)
-                    dk = pos;
-                ti[pos] = (int)j;
-                tv[pos++] = a;
-            }
-            if (tv[dk] + lumped > 0.0)
-                tv[dk] += lumped;
-            sp[i + 1] = pos - ap[i];
-        }
-#pragma omp single
-        {
-            sp[0] = 0;
-            for (size_t i = 0; i < n; i++)
-                sp[i + 1] += sp[i];
-        }
-#pragma omp for schedule(static)
-        for (size_t i = 0; i < n; i++) {
-            size_t len = (size_t)(sp[i + 1] - sp[i]);
-            memcpy(si + sp[i], ti + ap[i], len * sizeof(int));
-            memcpy(sv + sp[i], tv + ap[i], len * sizeof(double));
-        }
-    }
-    L->S = (fmps_csr){.n = n, .ptr = sp, .idx = si, .val = sv};
+    L->S = (fmps_csr){.n = n, .ptr = L->sm.ptr, .idx = L->sm.idx, .val = L->sm.val};
     return true;
 }
 
-/* The smoother on S: 1 / diagonal, position of the diagonal and the span of each row's own
- * smoother block. */
+static bool build_smoother_matrix(amg_level *L, double filter)
+{
+    if (!(filter > 0.0)) {
+        L->S = L->A;
+        return true;
+    }
+    if (!reserve_smoother_matrix(L))
+        return false;
+    size_t n = L->A.n;
+    const double f2 = filter * filter;
+#pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
+    {
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++)
+            filter_row(L, f2, i);
+#pragma omp single
+        prefix_rows(L->sm.ptr, n);
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++)
+            move_row(L, i);
+    }
+    return true;
+}
+
+/* The smoother on S: A_S and the rows' spans. */
 static bool smoother_setup(amg_level *L, int level)
 {
     if (!build_smoother_matrix(L, smoother_filter(level)))
         return false;
-    const fmps_csr *S = &L->S;
-#pragma omp parallel for schedule(static) if (S->n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < S->n; i++) {
-        size_t lo = i / FMPS_AMG_BLOCK * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK;
-        int k = S->ptr[i], end = S->ptr[i + 1];
-        while (k < end && (size_t)S->idx[k] < lo)
-            k++;
-        L->lpos[i] = k;
-        while (k < end && (size_t)S->idx[k] < i)
-            k++;
-        L->dpos[i] = k;
-        L->sdinv[i] = 1.0 / S->val[k];
-        while (k < end && (size_t)S->idx[k] < hi)
-            k++;
-        L->hpos[i] = k;
+#pragma omp parallel for schedule(static) if (L->S.n > FMPS_AMG_PAR_MIN)
+    for (size_t i = 0; i < L->S.n; i++)
+        span_row(L, i);
+    return true;
+}
+
+/* REFRESH_FINEST: what a kept hierarchy redoes per step on the finest level (fmps_amg_reuse):
+ * the diagonal, A_S and the spans, as level_diagonal and smoother_setup do them, in one
+ * parallel region (three forks and joins per step fewer). *ok: a positive diagonal. */
+static bool refresh_finest(amg_level *L, bool *ok)
+{
+    size_t n = L->A.n;
+    const double filter = smoother_filter(0), f2 = filter * filter;
+    bool filtered = filter > 0.0, diag_ok = true;
+    if (filtered && !reserve_smoother_matrix(L))
+        return false;
+    if (!filtered)
+        L->S = L->A;
+#pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
+    {
+#pragma omp for schedule(static) reduction(&& : diag_ok)
+        for (size_t i = 0; i < n; i++)
+            diag_ok = diag_row(L, i) && diag_ok;
+        if (diag_ok && filtered) {
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++)
+                filter_row(L, f2, i);
+#pragma omp single
+            prefix_rows(L->sm.ptr, n);
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++)
+                move_row(L, i);
+        }
+        if (diag_ok) {
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++)
+                span_row(L, i);
+        }
     }
+    *ok = diag_ok;
     return true;
 }
 
@@ -716,8 +777,7 @@ mps_status fmps_amg_reuse(fmps_amg *a, const fmps_csr *A, const int32_t *row_id,
     if (!level_vectors(L, A->n) || !remap_prolongation(a, row_id, A->n, mapped) ||
         !reset_marks(a, a->lev[1].A.n) || !transpose(a, &L->P, &L->R, a->lev[1].A.n))
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG reuse)");
-    *ok = level_diagonal(L);
-    if (*ok && !smoother_setup(L, 0))
+    if (!refresh_finest(L, ok))
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG reuse)");
     return MPS_OK;
 }
