@@ -6,7 +6,8 @@
  * preconditioner: CG needs about the same number of iterations at any d0,
  * where IC(0) needs O(1/d0). The V-cycle's loops run on OpenMP threads with a
  * work split fixed by the row count (Gauss-Seidel in fixed blocks of rows), so
- * the result does not depend on the thread count; the setup is serial. The finest
+ * the result does not depend on the thread count; the setup is serial but for the
+ * row-parallel diagonal and smoother matrix of each level (one thread per row). The finest
  * level's smoother sweeps A with its weak couplings lumped into the diagonal (CG
  * uses A). A hierarchy may be kept for several steps (fmps_amg_reuse): only the
  * finest level follows the new matrix. */
@@ -65,7 +66,7 @@ mps_status fmps_amg_reuse(fmps_amg *a, const fmps_csr *A, const int32_t *row_id,
                           mps_err *e);
 
 /* Checkpoint: the matrix and ids of the last successful setup, from which load
- * rebuilds a bit-identical hierarchy (the setup is deterministic and serial).
+ * rebuilds a bit-identical hierarchy (the setup is deterministic for any thread count).
  * Tags start with prefix. */
 mps_status fmps_amg_save(const fmps_amg *a, mps_blob *b, const char *prefix);
 mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *e);
