@@ -29,14 +29,25 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include "fmps_amg.h"
 
-/* Smoother block: rows are spatially ordered (the core reorders the fluid by cell), so a
- * block of 512 rows is a compact patch whose couplings to other blocks are a small part of
- * its entries; the block-Jacobi coupling then costs little convergence (measured in
- * docs/performance-fluid.md). */
-#define FMPS_AMG_BLOCK 512
-/* BLOCK_SCHEDULE: the block loops are scheduled dynamically: a block reads only its own
+/* The per-row and per-block kernels of the V-cycle are called from the serial and the team
+ * versions alike; inlined, so that neither pays a call per row. */
+#if defined(__GNUC__)
+#define AMG_INLINE inline __attribute__((always_inline))
+#else
+#define AMG_INLINE inline
+#endif
+#if defined(__GNUC__)
+#define TEAM_PHASE __attribute__((noinline))
+#else
+#define TEAM_PHASE
+#endif
+
+/* FMPS_AMG_BLOCK (fmps_amg.h): the smoother's fixed blocks of rows.
+ * BLOCK_SCHEDULE: the block loops are scheduled dynamically: a block reads only its own
  * rows' new values, so which thread sweeps it does not change a bit, and 7,200 rows (14
  * full blocks and a stub) split 3,616 / 3,584 instead of static's 4,096 / 3,104.
  * Against 512-row blocks, blocks of 1,024 and 2,048 rows save 1 and 1.5 % of the CG
@@ -72,6 +83,7 @@ typedef struct amg_level {
     amg_mat R;      /* restriction P^T (rows: next level), so that restriction is a row-wise gather */
     fmps_csr S;     /* the smoother's matrix: A, or A_S (weak couplings lumped) in own storage sm */
     amg_mat sm;
+    amg_mat sm_rows; /* scratch of build_smoother_matrix: each row of A_S at A's row start */
     double *diag, *dinv, *sdinv, *x, *b, *r; /* diagonal of A and its inverse; 1 / diagonal of S */
     int *agg, *dpos; /* aggregate of each row; position of the diagonal in each (sorted) row */
     int *lpos, *hpos; /* each row's entries of S in its own smoother block: [lpos, hpos); dpos: S's diagonal */
@@ -172,6 +184,7 @@ void fmps_amg_destroy(fmps_amg **pa)
         mat_free(&L->P);
         mat_free(&L->R);
         mat_free(&L->sm);
+        mat_free(&L->sm_rows);
         mps_free(L->sdinv);
         mps_free(L->diag);
         mps_free(L->dinv);
@@ -211,20 +224,30 @@ static bool reset_marks(fmps_amg *a, size_t n)
 static size_t block_count(size_t n) { return (n + FMPS_AMG_BLOCK - 1) / FMPS_AMG_BLOCK; }
 
 /* Diagonal of A and its inverse; false if a diagonal entry is missing or not positive
- * (rows are sorted by column, with one diagonal entry). */
+ * (rows are sorted by column, with one diagonal entry). Row-parallel: each row is written by
+ * one thread, so the result does not depend on the thread count (as for the smoother's
+ * matrix and spans below: the per-step part of a kept hierarchy, fmps_amg_reuse). */
+static AMG_INLINE bool diag_row(amg_level *L, size_t i)
+{
+    const int *ptr = L->A.ptr, *idx = L->A.idx;
+    const double *val = L->A.val;
+    int k = ptr[i], end = ptr[i + 1];
+    while (k < end && (size_t)idx[k] < i)
+        k++;
+    if (k == end || (size_t)idx[k] != i || !(val[k] > 0.0))
+        return false;
+    L->diag[i] = val[k];
+    L->dinv[i] = 1.0 / val[k];
+    return true;
+}
+
 static bool level_diagonal(amg_level *L)
 {
-    const fmps_csr *A = &L->A;
-    for (size_t i = 0; i < A->n; i++) {
-        int k = A->ptr[i], end = A->ptr[i + 1];
-        while (k < end && (size_t)A->idx[k] < i)
-            k++;
-        if (k == end || (size_t)A->idx[k] != i || !(A->val[k] > 0.0))
-            return false;
-        L->diag[i] = A->val[k];
-        L->dinv[i] = 1.0 / A->val[k];
-    }
-    return true;
+    bool ok = true;
+#pragma omp parallel for schedule(static) reduction(&& : ok) if (L->A.n > FMPS_AMG_PAR_MIN)
+    for (size_t i = 0; i < L->A.n; i++)
+        ok = diag_row(L, i) && ok;
+    return ok;
 }
 
 /* SMOOTHER_FILTER. The finest level's smoother sweeps A_S: A with the couplings below
@@ -248,66 +271,146 @@ static double smoother_filter(int level)
     return level == 0 ? FMPS_AMG_SMOOTH_FILTER : 0.0;
 }
 
-static bool build_smoother_matrix(amg_level *L, double filter)
+/* A_S, row-parallel in one pass over A: each row is filtered into the scratch at A's row
+ * start (a row of A_S is never longer than A's), its length counted, then the rows are
+ * moved together behind the row pointers (a serial prefix sum of n lengths). Each row is
+ * written by one thread: the same matrix for any thread count. */
+static AMG_INLINE void filter_row(amg_level *L, double f2, size_t i)
 {
-    const fmps_csr *A = &L->A;
-    if (!(filter > 0.0)) {
-        L->S = *A;
-        return true;
-    }
-    size_t n = A->n;
-    if (!mat_reserve(&L->sm, n, (size_t)A->ptr[n]))
-        return false;
-    const double f2 = filter * filter;
-    const int *ap = A->ptr, *ai = A->idx;
-    const double *av = A->val, *diag = L->diag;
-    int *sp = L->sm.ptr, *si = L->sm.idx, pos = 0;
-    double *sv = L->sm.val;
-    for (size_t i = 0; i < n; i++) {
-        sp[i] = pos;
-        double f2_di = f2 * diag[i], lumped = 0.0;
-        int dk = -1;
-        for (int k = ap[i]; k < ap[i + 1]; k++) {
-            size_t j = (size_t)ai[k];
-            double a = av[k];
-            if (j != i && a * a < f2_di * diag[j]) {
-                lumped += a;
-                continue;
-            }
-            if (j == i)
-                dk = pos;
-            si[pos] = (int)j;
-            sv[pos++] = a;
+    const int *ap = L->A.ptr, *ai = L->A.idx;
+    const double *av = L->A.val, *diag = L->diag;
+    int *ti = L->sm_rows.idx;
+    double *tv = L->sm_rows.val;
+    double f2_di = f2 * diag[i], lumped = 0.0;
+    int pos = ap[i], dk = -1;
+    for (int k = ap[i]; k < ap[i + 1]; k++) {
+        size_t j = (size_t)ai[k];
+        double a = av[k];
+        if (j != i && a * a < f2_di * diag[j]) {
+            lumped += a;
+            continue;
         }
-        if (sv[dk] + lumped > 0.0)
-            sv[dk] += lumped;
+        if (j == i)
+            dk = pos;
+        ti[pos] = (int)j;
+        tv[pos++] = a;
     }
-    sp[n] = pos;
-    L->S = (fmps_csr){.n = n, .ptr = sp, .idx = si, .val = sv};
+    if (tv[dk] + lumped > 0.0)
+        tv[dk] += lumped;
+    L->sm.ptr[i + 1] = pos - ap[i];
+}
+
+static AMG_INLINE void move_row(amg_level *L, size_t i)
+{
+    const int *sp = L->sm.ptr;
+    size_t len = (size_t)(sp[i + 1] - sp[i]), from = (size_t)L->A.ptr[i];
+    memcpy(L->sm.idx + sp[i], L->sm_rows.idx + from, len * sizeof(int));
+    memcpy(L->sm.val + sp[i], L->sm_rows.val + from, len * sizeof(double));
+}
+
+static void prefix_rows(int *sp, size_t n)
+{
+    sp[0] = 0;
+    for (size_t i = 0; i < n; i++)
+        sp[i + 1] += sp[i];
+}
+
+/* 1 / diagonal of S, position of the diagonal and the span of row i's own smoother block. */
+static AMG_INLINE void span_row(amg_level *L, size_t i)
+{
+    const fmps_csr *S = &L->S;
+    size_t lo = i / FMPS_AMG_BLOCK * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK;
+    int k = S->ptr[i], end = S->ptr[i + 1];
+    while (k < end && (size_t)S->idx[k] < lo)
+        k++;
+    L->lpos[i] = k;
+    while (k < end && (size_t)S->idx[k] < i)
+        k++;
+    L->dpos[i] = k;
+    L->sdinv[i] = 1.0 / S->val[k];
+    while (k < end && (size_t)S->idx[k] < hi)
+        k++;
+    L->hpos[i] = k;
+}
+
+static bool reserve_smoother_matrix(amg_level *L)
+{
+    size_t n = L->A.n, nnz = (size_t)L->A.ptr[n];
+    if (!mat_reserve(&L->sm, n, nnz) || !mat_reserve(&L->sm_rows, n, nnz))
+        return false;
+    L->S = (fmps_csr){.n = n, .ptr = L->sm.ptr, .idx = L->sm.idx, .val = L->sm.val};
     return true;
 }
 
-/* The smoother on S: 1 / diagonal, position of the diagonal and the span of each row's own
- * smoother block. */
+static bool build_smoother_matrix(amg_level *L, double filter)
+{
+    if (!(filter > 0.0)) {
+        L->S = L->A;
+        return true;
+    }
+    if (!reserve_smoother_matrix(L))
+        return false;
+    size_t n = L->A.n;
+    const double f2 = filter * filter;
+#pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
+    {
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++)
+            filter_row(L, f2, i);
+#pragma omp single
+        prefix_rows(L->sm.ptr, n);
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < n; i++)
+            move_row(L, i);
+    }
+    return true;
+}
+
+/* The smoother on S: A_S and the rows' spans. */
 static bool smoother_setup(amg_level *L, int level)
 {
     if (!build_smoother_matrix(L, smoother_filter(level)))
         return false;
-    const fmps_csr *S = &L->S;
-    for (size_t i = 0; i < S->n; i++) {
-        size_t lo = i / FMPS_AMG_BLOCK * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK;
-        int k = S->ptr[i], end = S->ptr[i + 1];
-        while (k < end && (size_t)S->idx[k] < lo)
-            k++;
-        L->lpos[i] = k;
-        while (k < end && (size_t)S->idx[k] < i)
-            k++;
-        L->dpos[i] = k;
-        L->sdinv[i] = 1.0 / S->val[k];
-        while (k < end && (size_t)S->idx[k] < hi)
-            k++;
-        L->hpos[i] = k;
+#pragma omp parallel for schedule(static) if (L->S.n > FMPS_AMG_PAR_MIN)
+    for (size_t i = 0; i < L->S.n; i++)
+        span_row(L, i);
+    return true;
+}
+
+/* REFRESH_FINEST: what a kept hierarchy redoes per step on the finest level (fmps_amg_reuse):
+ * the diagonal, A_S and the spans, as level_diagonal and smoother_setup do them, in one
+ * parallel region (three forks and joins per step fewer). *ok: a positive diagonal. */
+static bool refresh_finest(amg_level *L, bool *ok)
+{
+    size_t n = L->A.n;
+    const double filter = smoother_filter(0), f2 = filter * filter;
+    bool filtered = filter > 0.0, diag_ok = true;
+    if (filtered && !reserve_smoother_matrix(L))
+        return false;
+    if (!filtered)
+        L->S = L->A;
+#pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
+    {
+#pragma omp for schedule(static) reduction(&& : diag_ok)
+        for (size_t i = 0; i < n; i++)
+            diag_ok = diag_row(L, i) && diag_ok;
+        if (diag_ok && filtered) {
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++)
+                filter_row(L, f2, i);
+#pragma omp single
+            prefix_rows(L->sm.ptr, n);
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++)
+                move_row(L, i);
+        }
+        if (diag_ok) {
+#pragma omp for schedule(static)
+            for (size_t i = 0; i < n; i++)
+                span_row(L, i);
+        }
     }
+    *ok = diag_ok;
     return true;
 }
 
@@ -674,8 +777,7 @@ mps_status fmps_amg_reuse(fmps_amg *a, const fmps_csr *A, const int32_t *row_id,
     if (!level_vectors(L, A->n) || !remap_prolongation(a, row_id, A->n, mapped) ||
         !reset_marks(a, a->lev[1].A.n) || !transpose(a, &L->P, &L->R, a->lev[1].A.n))
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG reuse)");
-    *ok = level_diagonal(L);
-    if (*ok && !smoother_setup(L, 0))
+    if (!refresh_finest(L, ok))
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG reuse)");
     return MPS_OK;
 }
@@ -767,31 +869,36 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 }
 
 /* ---- application ------------------------------------------------------------- */
-/* Forward Gauss-Seidel from x = 0, block by block: x_j = 0 for j > i and outside the
+/* Forward Gauss-Seidel from x = 0 on one block: x_j = 0 for j > i and outside the
  * block, so only the block's strict lower part is touched: x = (D + L_B)^-1 b. */
-static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
+static AMG_INLINE void forward_block(const amg_level *L, size_t blk, const double *b, double *x)
 {
     const fmps_csr *A = &L->S;
-    size_t n = A->n, nb = block_count(n);
-#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
-    for (size_t blk = 0; blk < nb; blk++) {
-        size_t hi = (blk + 1) * FMPS_AMG_BLOCK < n ? (blk + 1) * FMPS_AMG_BLOCK : n;
-        for (size_t i = blk * FMPS_AMG_BLOCK; i < hi; i++) {
-            double s = b[i];
-            for (int k = L->lpos[i]; k < L->dpos[i]; k++)
-                s -= A->val[k] * x[A->idx[k]];
-            x[i] = s * L->sdinv[i];
-        }
+    const int *lpos = L->lpos, *dpos = L->dpos, *idx = A->idx;
+    const double *val = A->val, *sdinv = L->sdinv;
+    size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < A->n ? lo + FMPS_AMG_BLOCK : A->n;
+    for (size_t i = lo; i < hi; i++) {
+        double s = b[i];
+        for (int k = lpos[i]; k < dpos[i]; k++)
+            s -= val[k] * x[idx[k]];
+        x[i] = s * sdinv[i];
     }
+}
+
+static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
+{
+    size_t n = L->S.n, nb = block_count(n);
+#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
+    for (size_t blk = 0; blk < nb; blk++)
+        forward_block(L, blk, b, x);
 }
 
 /* r = b - A x after the forward sweep: the block's lower part and diagonal cancel b, so
  * r_i = -(sum over the entries left of the block and right of the diagonal) a_ij x_j. */
-static void residual_after_forward(const amg_level *L, const double *x, double *r)
+static AMG_INLINE void residual_rows(const amg_level *L, const double *x, double *r, size_t lo, size_t hi)
 {
     const fmps_csr *A = &L->S;
-#pragma omp parallel for schedule(static) if (A->n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < A->n; i++) {
+    for (size_t i = lo; i < hi; i++) {
         double s = 0.0;
         for (int k = A->ptr[i]; k < L->lpos[i]; k++)
             s -= A->val[k] * x[A->idx[k]];
@@ -801,33 +908,53 @@ static void residual_after_forward(const amg_level *L, const double *x, double *
     }
 }
 
+static void residual_after_forward(const amg_level *L, const double *x, double *r)
+{
+    size_t n = L->S.n;
+#pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
+    for (size_t i = 0; i < n; i++)
+        residual_rows(L, x, r, i, i + 1);
+}
+
+/* b_i minus the couplings of row i to other blocks, from the x before the sweep. */
+static AMG_INLINE double backward_offblock(const amg_level *L, const double *b, const double *x, size_t i)
+{
+    const fmps_csr *A = &L->S;
+    double s = b[i];
+    for (int k = A->ptr[i]; k < L->lpos[i]; k++)
+        s -= A->val[k] * x[A->idx[k]];
+    for (int k = L->hpos[i]; k < A->ptr[i + 1]; k++)
+        s -= A->val[k] * x[A->idx[k]];
+    return s;
+}
+
+/* The backward sweep of one block: x_i += (t_i - sum over the block a_ij x_j) / a_ii from
+ * the last row up (t: backward_offblock of the block's rows, indexed from its first row). */
+static AMG_INLINE void backward_block(const amg_level *L, size_t blk, const double *t, double *x)
+{
+    const fmps_csr *A = &L->S;
+    size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < A->n ? lo + FMPS_AMG_BLOCK : A->n;
+    for (size_t i = hi; i-- > lo;) {
+        double s = t[i - lo];
+        for (int k = L->lpos[i]; k < L->hpos[i]; k++)
+            s -= A->val[k] * x[A->idx[k]];
+        x[i] += s * L->sdinv[i];
+    }
+}
+
 /* Backward Gauss-Seidel, block by block: x += (D + U_B)^-1 (b - A x), the transpose of
  * the forward sweep (which keeps the V-cycle symmetric). The couplings to other blocks
  * are taken first from the x before the sweep (into t), so no block reads a value
  * another thread is writing. */
 static void gs_backward(const amg_level *L, const double *b, double *x, double *t)
 {
-    const fmps_csr *A = &L->S;
-    size_t n = A->n, nb = block_count(n);
+    size_t n = L->S.n, nb = block_count(n);
 #pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < n; i++) {
-        double s = b[i];
-        for (int k = A->ptr[i]; k < L->lpos[i]; k++)
-            s -= A->val[k] * x[A->idx[k]];
-        for (int k = L->hpos[i]; k < A->ptr[i + 1]; k++)
-            s -= A->val[k] * x[A->idx[k]];
-        t[i] = s;
-    }
+    for (size_t i = 0; i < n; i++)
+        t[i] = backward_offblock(L, b, x, i);
 #pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
-    for (size_t blk = 0; blk < nb; blk++) {
-        size_t lo = blk * FMPS_AMG_BLOCK, hi = lo + FMPS_AMG_BLOCK < n ? lo + FMPS_AMG_BLOCK : n;
-        for (size_t i = hi; i-- > lo;) {
-            double s = t[i];
-            for (int k = L->lpos[i]; k < L->hpos[i]; k++)
-                s -= A->val[k] * x[A->idx[k]];
-            x[i] += s * L->sdinv[i];
-        }
-    }
+    for (size_t blk = 0; blk < nb; blk++)
+        backward_block(L, blk, t + blk * FMPS_AMG_BLOCK, x);
 }
 
 static void dense_solve(const fmps_amg *a, size_t n, const double *b, double *x)
@@ -847,30 +974,39 @@ static void dense_solve(const fmps_amg *a, size_t n, const double *b, double *x)
     }
 }
 
-/* b_c = R r with R = P^T stored by coarse rows: each coarse entry is summed by one
- * thread, over fine rows in ascending order. */
-static void restrict_residual(const amg_level *L, const double *r, double *bc)
+/* Coarse entry c of R r with R = P^T stored by coarse rows: summed over fine rows in
+ * ascending order, by one thread. */
+static AMG_INLINE double restrict_row(const amg_level *L, const double *r, size_t c)
 {
     const amg_mat *R = &L->R;
+    double s = 0.0;
+    for (int k = R->ptr[c]; k < R->ptr[c + 1]; k++)
+        s += R->val[k] * r[R->idx[k]];
+    return s;
+}
+
+static void restrict_residual(const amg_level *L, const double *r, double *bc)
+{
 #pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
-    for (size_t c = 0; c < R->n; c++) {
-        double s = 0.0;
-        for (int k = R->ptr[c]; k < R->ptr[c + 1]; k++)
-            s += R->val[k] * r[R->idx[k]];
-        bc[c] = s;
-    }
+    for (size_t c = 0; c < L->R.n; c++)
+        bc[c] = restrict_row(L, r, c);
+}
+
+/* Row i of P x_c. */
+static AMG_INLINE double prolongate_row(const amg_level *L, const double *xc, size_t i)
+{
+    const amg_mat *P = &L->P;
+    double s = 0.0;
+    for (int k = P->ptr[i]; k < P->ptr[i + 1]; k++)
+        s += P->val[k] * xc[P->idx[k]];
+    return s;
 }
 
 static void prolongate_add(const amg_level *L, const double *xc, double *x)
 {
-    const amg_mat *P = &L->P;
 #pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
-    for (size_t i = 0; i < L->A.n; i++) {
-        double s = 0.0;
-        for (int k = P->ptr[i]; k < P->ptr[i + 1]; k++)
-            s += P->val[k] * xc[P->idx[k]];
-        x[i] += s;
-    }
+    for (size_t i = 0; i < L->A.n; i++)
+        x[i] += prolongate_row(L, xc, i);
 }
 
 static void vcycle(fmps_amg *a, int l, const double *b, double *x)
@@ -893,3 +1029,139 @@ static void vcycle(fmps_amg *a, int l, const double *b, double *x)
 }
 
 void fmps_amg_apply(fmps_amg *a, const double *r, double *z) { vcycle(a, 0, r, z); }
+
+/* ---- application by a team of threads (TEAM_VCYCLE) ---------------------------
+ * The same V-cycle, bit for bit, for a caller that keeps one parallel region open
+ * around its whole CG iteration: each thread sweeps the same contiguous share of a
+ * level's blocks in every phase, and the phases are separated by barriers instead of
+ * a fork and a join per loop (7 synchronisations per V-cycle on two levels instead of
+ * 14). Levels of at most FMPS_AMG_PAR_MIN rows (and the dense coarsest solve) are
+ * run by one thread of the team, as in fmps_amg_apply. */
+void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
+{
+    size_t nb = block_count(n), t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+    *lo = t * nb / nt;
+    *hi = (t + 1) * nb / nt;
+}
+
+bool fmps_amg_team_ready(const fmps_amg *a) { return a->nlev >= 2; }
+
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z)
+{
+    forward_block(&a->lev[0], blk, r, z);
+}
+
+static void team_vcycle(fmps_amg *a, int l, const double *b, double *x);
+
+/* The V-cycle of level l after its forward sweep (all blocks, then a barrier): residual,
+ * restriction, the coarse cycle, prolongation and this thread's blocks of the backward
+ * sweep. The prolongated x goes to a copy (the level's r, consumed by then), so the
+ * backward sweep's couplings to other blocks read values no thread is writing. */
+/* The team's loops over rows [lo, hi) of a level, with the level's arrays in locals: the
+ * stores into the vectors could alias the members of the level for the compiler, which
+ * then reloads them for every row (+4 % instructions in the V-cycle, callgrind). Each
+ * computes exactly what the per-row kernels above compute. */
+static TEAM_PHASE void team_residual_rows(const amg_level *L, const double *x, double *r, size_t lo, size_t hi)
+{
+    const int *ptr = L->S.ptr, *idx = L->S.idx, *lpos = L->lpos, *dpos = L->dpos;
+    const double *val = L->S.val;
+    for (size_t i = lo; i < hi; i++) {
+        double s = 0.0;
+        for (int k = ptr[i]; k < lpos[i]; k++)
+            s -= val[k] * x[idx[k]];
+        for (int k = dpos[i] + 1; k < ptr[i + 1]; k++)
+            s -= val[k] * x[idx[k]];
+        r[i] = s;
+    }
+}
+
+static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double *bc)
+{
+    const int *ptr = L->R.ptr, *idx = L->R.idx;
+    const double *val = L->R.val;
+#pragma omp for schedule(static)
+    for (size_t c = 0; c < L->R.n; c++) {
+        double s = 0.0;
+        for (int k = ptr[c]; k < ptr[c + 1]; k++)
+            s += val[k] * r[idx[k]];
+        bc[c] = s;
+    }
+}
+
+/* y = x + P x_c on rows [lo, hi). */
+static TEAM_PHASE void team_prolongate(const amg_level *L, const double *xc, const double *x, double *y, size_t lo,
+                                       size_t hi)
+{
+    const int *ptr = L->P.ptr, *idx = L->P.idx;
+    const double *val = L->P.val;
+    for (size_t i = lo; i < hi; i++) {
+        double s = 0.0;
+        for (int k = ptr[i]; k < ptr[i + 1]; k++)
+            s += val[k] * xc[idx[k]];
+        y[i] = x[i] + s;
+    }
+}
+
+/* The backward sweep of blocks [blo, bhi) from the prolongated y into x (gs_backward). */
+static TEAM_PHASE void team_backward(const amg_level *L, const double *b, const double *y, double *x, size_t blo,
+                                     size_t bhi)
+{
+    const int *ptr = L->S.ptr, *idx = L->S.idx, *lpos = L->lpos, *hpos = L->hpos;
+    const double *val = L->S.val, *sdinv = L->sdinv;
+    size_t n = L->S.n;
+    double t[FMPS_AMG_BLOCK];
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t b0 = blk * FMPS_AMG_BLOCK, b1 = b0 + FMPS_AMG_BLOCK < n ? b0 + FMPS_AMG_BLOCK : n;
+        for (size_t i = b0; i < b1; i++) {
+            double s = b[i];
+            for (int k = ptr[i]; k < lpos[i]; k++)
+                s -= val[k] * y[idx[k]];
+            for (int k = hpos[i]; k < ptr[i + 1]; k++)
+                s -= val[k] * y[idx[k]];
+            t[i - b0] = s;
+            x[i] = y[i];
+        }
+        for (size_t i = b1; i-- > b0;) {
+            double s = t[i - b0];
+            for (int k = lpos[i]; k < hpos[i]; k++)
+                s -= val[k] * x[idx[k]];
+            x[i] += s * sdinv[i];
+        }
+    }
+}
+
+static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
+{
+    amg_level *L = &a->lev[l], *C = &a->lev[l + 1];
+    size_t n = L->S.n, blo, bhi;
+    fmps_amg_team_blocks(n, &blo, &bhi);
+    size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
+    double *y = L->r;
+    team_residual_rows(L, x, y, lo, hi);
+#pragma omp barrier
+    team_restrict(L, y, C->b); /* ends with the loop's barrier */
+    team_vcycle(a, l + 1, C->b, C->x);
+    team_prolongate(L, C->x, x, y, lo, hi);
+#pragma omp barrier
+    team_backward(L, b, y, x, blo, bhi);
+}
+
+/* The whole V-cycle of level l by the team; ends with a barrier. */
+static void team_vcycle(fmps_amg *a, int l, const double *b, double *x)
+{
+    amg_level *L = &a->lev[l];
+    if (l == a->nlev - 1 || L->S.n <= FMPS_AMG_PAR_MIN) {
+#pragma omp single
+        vcycle(a, l, b, x);
+        return;
+    }
+    size_t blo, bhi;
+    fmps_amg_team_blocks(L->S.n, &blo, &bhi);
+    for (size_t blk = blo; blk < bhi; blk++)
+        forward_block(L, blk, b, x);
+#pragma omp barrier
+    team_after_forward(a, l, b, x);
+#pragma omp barrier
+}
+
+void fmps_amg_team_finish(fmps_amg *a, const double *r, double *z) { team_after_forward(a, 0, r, z); }

@@ -6,7 +6,8 @@
  * preconditioner: CG needs about the same number of iterations at any d0,
  * where IC(0) needs O(1/d0). The V-cycle's loops run on OpenMP threads with a
  * work split fixed by the row count (Gauss-Seidel in fixed blocks of rows), so
- * the result does not depend on the thread count; the setup is serial. The finest
+ * the result does not depend on the thread count; the setup is serial but for the
+ * row-parallel diagonal and smoother matrix of each level (one thread per row). The finest
  * level's smoother sweeps A with its weak couplings lumped into the diagonal (CG
  * uses A). A hierarchy may be kept for several steps (fmps_amg_reuse): only the
  * finest level follows the new matrix. */
@@ -22,6 +23,13 @@
 #include "mpsfsi/types.h"
 
 typedef struct fmps_amg fmps_amg;
+
+/* Smoother block: rows are spatially ordered (the core reorders the fluid by cell), so a
+ * block of 512 rows is a compact patch whose couplings to other blocks are a small part of
+ * its entries; the block-Jacobi coupling then costs little convergence (measured in
+ * docs/performance-fluid.md). Callers of the team functions below split their own loops
+ * by the same blocks. */
+#define FMPS_AMG_BLOCK 512
 
 /* A symmetric matrix in compressed-row storage with both triangles stored
  * (= CSC of the same matrix); the diagonal must be present in every row. */
@@ -58,7 +66,7 @@ mps_status fmps_amg_reuse(fmps_amg *a, const fmps_csr *A, const int32_t *row_id,
                           mps_err *e);
 
 /* Checkpoint: the matrix and ids of the last successful setup, from which load
- * rebuilds a bit-identical hierarchy (the setup is deterministic and serial).
+ * rebuilds a bit-identical hierarchy (the setup is deterministic for any thread count).
  * Tags start with prefix. */
 mps_status fmps_amg_save(const fmps_amg *a, mps_blob *b, const char *prefix);
 mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *e);
@@ -66,6 +74,18 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 /* z = M^-1 r: one V-cycle from z = 0 (forward Gauss-Seidel before, backward
  * after the coarse correction, so M is symmetric positive definite). */
 void fmps_amg_apply(fmps_amg *a, const double *r, double *z);
+
+/* The same V-cycle, bit for bit, applied by a team of threads from inside one parallel
+ * region (TEAM_VCYCLE in fmps_amg.c), for a CG that keeps the region open around its whole
+ * iteration. Every thread of the team calls, in this order: fmps_amg_forward_block for each
+ * of its own blocks of z (fmps_amg_team_blocks(n, ...) of the finest n rows), a barrier,
+ * then fmps_amg_team_finish, after which its own blocks of z hold M^-1 r (the others' only
+ * after a barrier). Outside a parallel region one thread does it all. Only for a hierarchy
+ * with at least two levels (fmps_amg_team_ready). */
+void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi);
+bool fmps_amg_team_ready(const fmps_amg *a);
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z);
+void fmps_amg_team_finish(fmps_amg *a, const double *r, double *z);
 
 /* Number of levels and unknowns on level l (for tests and logs). */
 int fmps_amg_levels(const fmps_amg *a);

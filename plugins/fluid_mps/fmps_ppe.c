@@ -1,6 +1,7 @@
 /* fluid.mps — the pressure Poisson equation (Eq. 4): free-surface detection,
  * assembly once per step into a symmetric CSC matrix, and its solution by
- * CHOLMOD (default) or a warm-started CG preconditioned by symmetric Gauss-Seidel.
+ * CHOLMOD (default) or a warm-started CG preconditioned by AMG, IC(0) or symmetric
+ * Gauss-Seidel, run in one parallel region per solve (PCG_TEAM).
  *
  * Scaled form solved here (multiply Eq. 4 by -rho/dt):
  *   sum_j a_ij (p_i - p_j) + kappa p_i = b_i,  a_ij = lap_k1 / d_ij^2 h(r_ij),
@@ -28,6 +29,9 @@ struct fmps_ppe {
     cholmod_common cm;
     cholmod_factor *L;
     double *r, *z, *q, *d, *dinv; /* PCG work */
+    double *parts;   /* PCG: the heads of its dot products' chunks (CHUNK_EXACT), 4 sets */
+    size_t *part_end;/* ... and the row where each head ends */
+    size_t parts_cap;
     double *lval;    /* IC(0) factor on the lower pattern (positions as in val) */
     int *diagpos;    /* position of the diagonal in each row */
     size_t lcap;
@@ -91,6 +95,8 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->q);
     mps_free(s->d);
     mps_free(s->dinv);
+    mps_free(s->parts);
+    mps_free(s->part_end);
     mps_free(s->lval);
     mps_free(s->diagpos);
     mps_free(s->coef);
@@ -473,32 +479,6 @@ double fmps_dot(const double *a, const double *b, size_t n)
     return total;
 }
 
-/* CG's update x += alpha d, r -= alpha q, fused with ||r||^2: the sum is formed over the
- * same fixed chunks, in the same order and with the same products as fmps_dot(r, r, n),
- * so it has the same bits (and does not depend on the thread count), one pass instead of two. */
-static double cg_update(double *x, double *r, const double *d, const double *q, double alpha, size_t n)
-{
-    size_t nc = (n + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK;
-    double part[256], total = 0.0;
-    for (size_t c0 = 0; c0 < nc; c0 += 256) {
-        size_t c1 = c0 + 256 < nc ? c0 + 256 : nc;
-#pragma omp parallel for schedule(static) if (n > FMPS_PAR_MIN)
-        for (size_t c = c0; c < c1; c++) {
-            size_t lo = c * FMPS_DOT_CHUNK, hi = lo + FMPS_DOT_CHUNK < n ? lo + FMPS_DOT_CHUNK : n;
-            double sum = 0.0;
-            for (size_t k = lo; k < hi; k++) {
-                x[k] += alpha * d[k];
-                r[k] -= alpha * q[k];
-                sum += r[k] * r[k];
-            }
-            part[c - c0] = sum;
-        }
-        for (size_t c = c0; c < c1; c++)
-            total += part[c - c0];
-    }
-    return total;
-}
-
 static void matvec(const fmps_ppe *s, const double *x, double *y)
 {
 #pragma omp parallel for schedule(static) if (s->nu > FMPS_PAR_MIN)
@@ -746,12 +726,263 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
     return MPS_OK;
 }
 
+/* ---- PCG in one parallel region (PCG_TEAM) ---------------------------------------
+ * The whole CG loop runs inside one parallel region: every vector loop is split into the
+ * AMG smoother's fixed blocks of FMPS_AMG_BLOCK rows, each thread takes the same
+ * contiguous share of them in every phase (fmps_amg_team_blocks), and the phases are
+ * separated by barriers, 8 per iteration with AMG (matrix-vector product and d.Aq; update
+ * and ||r||^2 with the V-cycle's first sweep on the same blocks; 4 inside the V-cycle; r.z;
+ * the new direction), where a fork and a join per loop cost 18 (docs/performance-fluid.md,
+ * "Fifth round").
+ *
+ * CHUNK_EXACT: the dot products have the bits of fmps_dot (a sequential sum over each
+ * fixed chunk of FMPS_DOT_CHUNK rows, the chunks' sums added in order), whatever the
+ * thread count, so that the solve is bit-identical to the loop of one parallel region per
+ * kernel it replaces. The thread that owns a chunk's first row forms the chunk's sum over
+ * its own rows (the head) inside the phase; after the phase's barrier every thread
+ * continues each head over the chunk's remaining rows (those of the next thread: at most
+ * a chunk per thread boundary, 512 rows on the Lobovsky case) and adds the chunks up, the
+ * same operations in the same order on every thread, which therefore all take the same
+ * decisions (convergence, breakdown). */
+/* PHASE_NOINLINE: a phase is a function of its own; inlined into the CG loop, its inner
+ * loops ran out of registers (the matrix-vector product reloaded its array bases from
+ * the stack: +20 % instructions in the solve's vector work, callgrind). */
+#if defined(__GNUC__)
+#define PHASE_NOINLINE __attribute__((noinline))
+#else
+#define PHASE_NOINLINE
+#endif
+
+typedef struct pcg_outcome {
+    long iterations;
+    double rn, dq; /* final ||r||; d.Aq of a breakdown (not > 0), else 1 */
+    double true_rn; /* ||b - A x|| of the final x, recomputed (residual_norm's bits) */
+} pcg_outcome;
+
+_Static_assert(FMPS_DOT_CHUNK % FMPS_AMG_BLOCK == 0, "a dot-product chunk must be whole blocks (CHUNK_EXACT)");
+
+typedef struct chunk_dot {
+    double *head; /* per chunk: the sequential sum from its first row ... */
+    size_t *end;  /* ... up to this row (exclusive) */
+} chunk_dot;
+
+/* Does the block starting at row lo of this thread (whose rows start at row_lo) belong to
+ * the head of its chunk? (Its sum then continues the previous block's, or starts at 0.0 at
+ * the chunk's first row: chunk_starts.) */
+static inline bool head_block(size_t lo, size_t row_lo) { return lo / FMPS_DOT_CHUNK * FMPS_DOT_CHUNK >= row_lo; }
+static inline bool chunk_starts(size_t lo) { return lo % FMPS_DOT_CHUNK == 0; }
+
+static void head_store(const chunk_dot *cd, size_t lo, size_t hi, double acc)
+{
+    cd->head[lo / FMPS_DOT_CHUNK] = acc;
+    cd->end[lo / FMPS_DOT_CHUNK] = hi;
+}
+
+/* sum_k a_k b_k with fmps_dot's bits, from the heads (after the phase's barrier). */
+static double chunk_total(const chunk_dot *cd, const double *a, const double *b, size_t n)
+{
+    double total = 0.0;
+    for (size_t c = 0; c * FMPS_DOT_CHUNK < n; c++) {
+        size_t c1 = (c + 1) * FMPS_DOT_CHUNK < n ? (c + 1) * FMPS_DOT_CHUNK : n;
+        double sum = cd->head[c];
+        for (size_t k = cd->end[c]; k < c1; k++)
+            sum += a[k] * b[k];
+        total += sum;
+    }
+    return total;
+}
+
+/* The CSR arrays in locals: the compiler cannot tell that the stores of a phase leave the
+ * members of the fmps_ppe unchanged, and would reload them for every row. */
+typedef struct csr_view {
+    const int *ptr, *idx;
+    const double *val;
+} csr_view;
+
+static inline double matvec_row(csr_view A, const double *x, size_t u)
+{
+    double sum = 0.0;
+    for (int k = A.ptr[u]; k < A.ptr[u + 1]; k++)
+        sum += A.val[k] * x[A.idx[k]];
+    return sum;
+}
+
+static void block_rows(size_t blk, size_t n, size_t *lo, size_t *hi)
+{
+    *lo = blk * FMPS_AMG_BLOCK;
+    *hi = *lo + FMPS_AMG_BLOCK < n ? *lo + FMPS_AMG_BLOCK : n;
+}
+
+/* z = M^-1 r on this thread's blocks and r.z: AMG by the team (its first sweep was done
+ * with the update of r), IC(0) and SGS by one thread. Ends with a barrier. */
+static PHASE_NOINLINE double team_precond(const fmps_ppe *s, int kind, size_t blo, size_t bhi, const chunk_dot *cd)
+{
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
+    const double *r = s->r;
+    double *z = s->z, acc = 0.0;
+    if (kind == PRECOND_AMG)
+        fmps_amg_team_finish(s->amg, r, z);
+    else {
+#pragma omp single
+        precond(s, kind, r, z);
+    }
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        if (!head_block(lo, row_lo))
+            continue;
+        double sum = chunk_starts(lo) ? 0.0 : acc;
+        for (size_t u = lo; u < hi; u++)
+            sum += r[u] * z[u];
+        head_store(cd, lo, hi, acc = sum);
+    }
+#pragma omp barrier
+    return chunk_total(cd, r, z, nu);
+}
+
+/* r = b - A x (or, after the first, r -= alpha q with x += alpha d) on this thread's blocks,
+ * ||r||^2, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
+static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
+                            const chunk_dot *cd)
+{
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
+    double *x = s->x, *r = s->r, acc = 0.0;
+    const double *b = s->b, *d = s->d, *q = s->q;
+    const csr_view A = {s->colp, s->rowi, s->val};
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = chunk_starts(lo) ? 0.0 : acc;
+        if (first)
+            for (size_t u = lo; u < hi; u++) {
+                r[u] = b[u] - matvec_row(A, x, u);
+                sum += r[u] * r[u];
+            }
+        else
+            for (size_t u = lo; u < hi; u++) {
+                x[u] += alpha * d[u];
+                r[u] -= alpha * q[u];
+                sum += r[u] * r[u];
+            }
+        if (head_block(lo, row_lo))
+            head_store(cd, lo, hi, sum);
+        acc = sum;
+        if (kind == PRECOND_AMG)
+            fmps_amg_forward_block(s->amg, blk, r, s->z);
+    }
+#pragma omp barrier
+    return chunk_total(cd, r, r, nu);
+}
+
+/* q = A d and d.q on this thread's blocks. Ends with a barrier. */
+static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+{
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
+    const double *d = s->d;
+    double *q = s->q, acc = 0.0;
+    const csr_view A = {s->colp, s->rowi, s->val};
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = chunk_starts(lo) ? 0.0 : acc;
+        for (size_t u = lo; u < hi; u++) {
+            q[u] = matvec_row(A, d, u);
+            sum += d[u] * q[u];
+        }
+        if (head_block(lo, row_lo))
+            head_store(cd, lo, hi, sum);
+        acc = sum;
+    }
+#pragma omp barrier
+    return chunk_total(cd, d, q, nu);
+}
+
+/* d = z + beta d on this thread's blocks. Ends with a barrier. */
+static PHASE_NOINLINE void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
+{
+    size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
+    double *d = s->d;
+    const double *z = s->z;
+    for (size_t u = lo; u < hi; u++)
+        d[u] = z[u] + beta * d[u];
+#pragma omp barrier
+}
+
+/* ||A x - b|| with residual_norm's bits, on the team (the final check of a solve). */
+static PHASE_NOINLINE double team_true_residual(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+{
+    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
+    const double *x = s->x, *b = s->b;
+    double *q = s->q, acc = 0.0;
+    const csr_view A = {s->colp, s->rowi, s->val};
+    for (size_t blk = blo; blk < bhi; blk++) {
+        size_t lo, hi;
+        block_rows(blk, nu, &lo, &hi);
+        double sum = chunk_starts(lo) ? 0.0 : acc;
+        for (size_t u = lo; u < hi; u++) {
+            q[u] = matvec_row(A, x, u);
+            q[u] -= b[u];
+            sum += q[u] * q[u];
+        }
+        if (head_block(lo, row_lo))
+            head_store(cd, lo, hi, sum);
+        acc = sum;
+    }
+#pragma omp barrier
+    return sqrt(chunk_total(cd, q, q, nu));
+}
+
+/* The CG loop, run by every thread of the region (PCG_TEAM). */
+static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
+{
+    size_t nu = s->nu, nc = (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, blo, bhi;
+    /* four sets of heads: a phase's heads are read by all threads after its barrier, so the
+     * next phase that writes the same set must be at least one barrier later */
+    const chunk_dot rr = {s->parts, s->part_end}, rz_dot = {s->parts + nc, s->part_end + nc},
+                    dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc},
+                    check = {s->parts + 3 * nc, s->part_end + 3 * nc};
+    fmps_amg_team_blocks(nu, &blo, &bhi);
+    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, &rr));
+    double rz = team_precond(s, kind, blo, bhi, &rz_dot), dq = 1.0;
+    team_direction(s, blo, bhi, 0.0);
+    long it = 0;
+    while (rn > tol && it < s->o.pcg_maxiter) {
+        dq = team_matvec(s, blo, bhi, &dq_dot);
+        if (!(dq > 0.0))
+            break;
+        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, &rr));
+        it++;
+        if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
+            break;
+        double rz1 = team_precond(s, kind, blo, bhi, &rz_dot), beta = rz1 / rz;
+        rz = rz1;
+        team_direction(s, blo, bhi, beta);
+    }
+    double true_rn = team_true_residual(s, blo, bhi, &check);
+#pragma omp masked
+    *out = (pcg_outcome){.iterations = it, .rn = rn, .dq = dq, .true_rn = true_rn};
+}
+
+static mps_status ensure_parts(fmps_ppe *s, size_t nc, mps_err *e)
+{
+    if (4 * nc <= s->parts_cap)
+        return MPS_OK;
+    mps_free(s->parts);
+    mps_free(s->part_end);
+    s->parts = mps_alloc(4 * nc * sizeof(double) + 8);
+    s->part_end = mps_alloc(4 * nc * sizeof(size_t) + 8);
+    if (!s->parts || !s->part_end)
+        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG, %zu unknowns)", s->nu);
+    s->parts_cap = 4 * nc;
+    return MPS_OK;
+}
+
 /* Conjugate gradients preconditioned by AMG, IC(0) or symmetric Gauss-Seidel, warm-started
  * from x. Converged when ||b - A x|| <= pcg_tol ||b||. */
 static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
 {
     size_t nu = s->nu;
-    double *x = s->x, *r = s->r, *z = s->z, *d = s->d, *q = s->q, *dinv = s->dinv;
+    double *x = s->x, *dinv = s->dinv;
     int kind;
     MPS_TRY(precond_setup(s, &kind, e));
     if (kind == PRECOND_SGS) { /* only SGS reads D^-1 (AMG and IC(0) keep their own) */
@@ -761,6 +992,8 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
                 if ((size_t)s->rowi[k] == u)
                     dinv[u] = 1.0 / s->val[k];
     }
+    if (kind == PRECOND_AMG && !fmps_amg_team_ready(s->amg))
+        kind = PRECOND_SGS; /* a one-level hierarchy: never on a PPE of more than a few rows */
     double bn = sqrt(fmps_dot(s->b, s->b, nu));
     st->iterations = 0;
     if (bn == 0.0) {
@@ -768,32 +1001,16 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         st->residual = 0.0;
         return MPS_OK;
     }
-    matvec(s, x, q);
-#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
-    for (size_t u = 0; u < nu; u++)
-        r[u] = s->b[u] - q[u];
-    precond(s, kind, r, z);
-    memcpy(d, z, nu * sizeof(double));
-    double rz = fmps_dot(r, z, nu), rn = sqrt(fmps_dot(r, r, nu)), tol = s->o.pcg_tol * bn;
-    long it = 0;
-    while (rn > tol && it < s->o.pcg_maxiter) {
-        matvec(s, d, q);
-        double dq = fmps_dot(d, q, nu);
-        if (!(dq > 0.0))
-            return mps_err_set(e, MPS_ERR_NUMERIC,
-                               "fluid.mps: PCG breakdown at iteration %ld (d.Ad = %g): PPE matrix not positive definite",
-                               it, dq);
-        rn = sqrt(cg_update(x, r, d, q, rz / dq, nu));
-        it++;
-        if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
-            break;
-        precond(s, kind, r, z);
-        double rz1 = fmps_dot(r, z, nu), bet = rz1 / rz;
-        rz = rz1;
-#pragma omp parallel for schedule(static) if (nu > FMPS_PAR_MIN)
-        for (size_t u = 0; u < nu; u++)
-            d[u] = z[u] + bet * d[u];
-    }
+    MPS_TRY(ensure_parts(s, (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, e));
+    double tol = s->o.pcg_tol * bn;
+    pcg_outcome out = {0};
+#pragma omp parallel if (nu > FMPS_PAR_MIN)
+    pcg_team(s, kind, tol, &out);
+    long it = out.iterations;
+    if (!(out.dq > 0.0))
+        return mps_err_set(e, MPS_ERR_NUMERIC,
+                           "fluid.mps: PCG breakdown at iteration %ld (d.Ad = %g): PPE matrix not positive definite",
+                           it, out.dq);
     st->iterations = it;
     if (kind == PRECOND_AMG) {
         st->amg_rebuilt = s->amg_built_now;
@@ -801,8 +1018,8 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         if (s->amg_built_now)
             s->amg_build_iters = it;
     }
-    st->residual = residual_norm(s, x);
-    if (!(rn <= tol) || !isfinite(st->residual))
+    st->residual = out.true_rn / bn; /* residual_norm(s, x), formed by the team */
+    if (!(out.rn <= tol) || !isfinite(st->residual))
         return mps_err_set(e, MPS_ERR_NUMERIC,
                            "fluid.mps: PCG did not converge: relative residual %.3g after %ld iterations "
                            "(pcg_tol %g, pcg_maxiter %ld). Raise [fluid] pcg_maxiter or use ppe_solver = cholmod",
