@@ -342,6 +342,21 @@ static bool reserve_smoother_matrix(amg_level *L)
     return true;
 }
 
+/* A_S's rows (count, prefix, fill) by the threads of the enclosing parallel region
+ * (orphaned work-sharing: build_smoother_matrix and refresh_finest each call it from
+ * their own region). */
+static void fill_smoother_rows(amg_level *L, double f2, size_t n)
+{
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; i++)
+        filter_row(L, f2, i);
+#pragma omp single
+    prefix_rows(L->sm.ptr, n);
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; i++)
+        move_row(L, i);
+}
+
 static bool build_smoother_matrix(amg_level *L, double filter)
 {
     if (!(filter > 0.0)) {
@@ -351,18 +366,8 @@ static bool build_smoother_matrix(amg_level *L, double filter)
     if (!reserve_smoother_matrix(L))
         return false;
     size_t n = L->A.n;
-    const double f2 = filter * filter;
 #pragma omp parallel if (n > FMPS_AMG_PAR_MIN)
-    {
-#pragma omp for schedule(static)
-        for (size_t i = 0; i < n; i++)
-            filter_row(L, f2, i);
-#pragma omp single
-        prefix_rows(L->sm.ptr, n);
-#pragma omp for schedule(static)
-        for (size_t i = 0; i < n; i++)
-            move_row(L, i);
-    }
+    fill_smoother_rows(L, filter * filter, n);
     return true;
 }
 
@@ -394,16 +399,8 @@ static bool refresh_finest(amg_level *L, bool *ok)
 #pragma omp for schedule(static) reduction(&& : diag_ok)
         for (size_t i = 0; i < n; i++)
             diag_ok = diag_row(L, i) && diag_ok;
-        if (diag_ok && filtered) {
-#pragma omp for schedule(static)
-            for (size_t i = 0; i < n; i++)
-                filter_row(L, f2, i);
-#pragma omp single
-            prefix_rows(L->sm.ptr, n);
-#pragma omp for schedule(static)
-            for (size_t i = 0; i < n; i++)
-                move_row(L, i);
-        }
+        if (diag_ok && filtered)
+            fill_smoother_rows(L, f2, n);
         if (diag_ok) {
 #pragma omp for schedule(static)
             for (size_t i = 0; i < n; i++)
