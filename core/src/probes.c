@@ -138,10 +138,17 @@ static mps_real interpolate(mps_core *c, const probe *p, const char *fname, bool
     mps_pview v = mps_particles_view(c->P);
     size_t end = p->from_all ? v.n : v.role_end[MPS_ROLE_FLUID];
     mps_real sw = 0.0, swf = 0.0;
+    /* Squared distances first: most particles lie far outside the support, where w = 0 and
+     * the sums do not change, so they skip the hypot. The margin 1e-9 covers the rounding
+     * of dx^2 + dy^2 against hypot's: every skipped particle has hypot >= radius. */
+    mps_real far2 = p->radius * p->radius * (1.0 + 1e-9);
     for (size_t i = 0; i < end; i++) {
         if (v.role[i] == MPS_ROLE_DUMMY)
             continue;
-        mps_real r = hypot(v.pos[2 * i] - p->at[0], v.pos[2 * i + 1] - p->at[1]);
+        mps_real dx = v.pos[2 * i] - p->at[0], dy = v.pos[2 * i + 1] - p->at[1];
+        if (dx * dx + dy * dy > far2)
+            continue;
+        mps_real r = hypot(dx, dy);
         mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, p->radius);
         sw += w;
         swf += w * val[(size_t)nc * i];

@@ -393,6 +393,193 @@ static void pair_row_of(const fmps_opts *o, const fmps_view *v, const fmps_sums 
     }
 }
 
+/* ---- HALF_PASS: each pair evaluated once ----------------------------------------------
+ * A pair's terms are symmetric to the bit: r_ji = -r_ij exactly, so r^2, r and every kernel value
+ * are the same from both sides, w'/r (r_ij . u_ij) has two sign flips, and the viscous term
+ * k w (u_j - u_i) changes only its sign. Phase 1 therefore evaluates each pair once, from the
+ * particle of lower index, into per-entry values (w, the Dn/Dt term, the viscous term) and writes
+ * the per-entry outputs (a_ij, w_ij) of both sides; phase 2 sums every row over its whole list in
+ * list order, reading its own entry's values for j > i and the mirror entry's for j < i: the same
+ * terms in the same order as pair_row, hence the same bits. Adding a 0 where pair_row skips a term
+ * changes no sum (a sum that starts at +0 never becomes -0). Each phase writes only its own rows'
+ * values and the entries of its own pairs, so the bits do not depend on the thread count.
+ * Used for single-resolution scenes with the Wendland kernel (the pair constants are then those of
+ * one diameter); other scenes take pair_row. */
+bool fmps_pair_mirror(const mps_nlist *nl, mps_index *mirror, mps_index *upper)
+{
+    const mps_index *st = nl->start, *ix = nl->idx;
+    size_t n = nl->n;
+    for (size_t i = 0; i < n; i++)
+        upper[i] = st[i];
+    /* Rows in ascending order: the entries of row j that point below j are met in ascending
+     * order, one per earlier row, so upper[j] walks through them. */
+    for (size_t i = 0; i < n; i++) {
+        mps_index k = upper[i], k1 = st[i + 1];
+        if (k < k1 && (size_t)ix[k] < i)
+            return false; /* row i lists a j < i that does not list i */
+        for (; k < k1; k++) {
+            size_t j = (size_t)ix[k];
+            mps_index p = upper[j];
+            if (j <= i || p >= st[j + 1] || (size_t)ix[p] != i)
+                return false; /* unsorted or asymmetric */
+            mirror[k] = p;
+            mirror[p] = k;
+            upper[j] = p + 1;
+        }
+    }
+    return true;
+}
+
+/* Phase 1 for the pairs (i, j > i) of row i. */
+static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v, const fmps_sums *out,
+                                          const pair_const *pc, size_t i, unsigned want)
+{
+    const mps_index k1 = v->nl->start[i + 1], *ix = v->nl->idx, *mir = out->mirror;
+    mps_index k = v->nl->start[i];
+    const mps_real *pos = v->pos, *vel = v->vel;
+    const int32_t *role = v->role;
+    const int32_t role_i = role[i];
+    const bool dummy_i = role_i == MPS_ROLE_DUMMY, cp_i = fmps_carries_pressure(role_i),
+               solid_i = role_i == MPS_ROLE_SOLID;
+    const bool want_dw = want & SUM_DNDT, want_h = want & SUM_COEF;
+    double *coef = out->coef;
+    mps_real *grad_w = out->grad_w, *hv = out->half;
+    const mps_real xi = pos[2 * i], yi = pos[2 * i + 1], ui = vel[2 * i], vi = vel[2 * i + 1];
+    while (k < k1 && (size_t)ix[k] < i) /* sorted: the lower entries come first */
+        k++;
+    for (; k < k1; k++) {
+        const size_t j = (size_t)ix[k];
+        const mps_index m = mir[k];
+        const int32_t role_j = role[j];
+        const bool dummy_j = role_j == MPS_ROLE_DUMMY, cp_j = fmps_carries_pressure(role_j);
+        mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)k;
+        if (dummy_i && dummy_j) { /* no row reads these values; the entries as pair_row_empty */
+            if (want & SUM_COEF)
+                coef[k] = coef[m] = -1.0;
+            if (want & SUM_GRADW)
+                grad_w[k] = grad_w[m] = 0.0;
+            continue;
+        }
+        const mps_real dx = pos[2 * j] - xi, dy = pos[2 * j + 1] - yi, r2 = dx * dx + dy * dy, r = sqrt(r2);
+        const bool ppe_pair = cp_i && cp_j && r2 < pc->re2;
+        if (r >= pc->re) {
+            e[0] = e[1] = e[2] = e[3] = 0.0;
+            if (want & SUM_COEF)
+                coef[k] = coef[m] = ppe_pair ? 0.0 : -1.0;
+            if (want & SUM_GRADW)
+                grad_w[k] = grad_w[m] = 0.0;
+            continue;
+        }
+        const pair_k pk = pair_kernels(o, r, pc, want_dw, want_h);
+        const bool apart = r >= pc->rmin;
+        const mps_real du = vel[2 * j] - ui, dv = vel[2 * j + 1] - vi;
+        e[0] = pk.w;
+        e[1] = want_dw && apart && !(solid_i && role_j == MPS_ROLE_SOLID) ? pk.dwr * (dx * du + dy * dv) : 0.0;
+        if (want & SUM_VISC) {
+            const mps_real a = pc->k_visc * pk.w;
+            e[2] = a * du;
+            e[3] = a * dv;
+        }
+        if (want & SUM_COEF)
+            coef[k] = coef[m] = ppe_pair ? pc->k_ppe * pk.h : -1.0;
+        if (want & SUM_GRADW) {
+            grad_w[k] = !dummy_i && cp_j && apart ? pk.w : 0.0;
+            grad_w[m] = !dummy_j && cp_i && apart ? pk.w : 0.0;
+        }
+    }
+}
+
+/* Phase 2: row i's sums over its whole list, in list order (pair_row's order). */
+static FMPS_ALWAYS_INLINE void half_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, size_t i,
+                                         unsigned want)
+{
+    const mps_index k0 = v->nl->start[i], k1 = v->nl->start[i + 1], *ix = v->nl->idx, *mir = out->mirror;
+    const int32_t *role = v->role;
+    const int32_t role_i = role[i];
+    const mps_real *hv = out->half;
+    const bool visc = (want & SUM_VISC) && role_i == MPS_ROLE_FLUID;
+    if (want & SUM_VISC)
+        out->lapu[2 * i] = out->lapu[2 * i + 1] = 0.0;
+    if (role_i == MPS_ROLE_DUMMY) {
+        if (out->nd)
+            out->nd[i] = 0.0;
+        if (out->count)
+            out->count[i] = 0.0;
+        if (want & SUM_DNDT)
+            out->dndt[i] = 0.0;
+        return;
+    }
+    mps_real s = 0, c = 0, sdn = 0, sx = 0, sy = 0;
+    for (mps_index k = k0; k < k1; k++) {
+        const size_t j = (size_t)ix[k];
+        const bool up = j > i;
+        const mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)(up ? k : mir[k]);
+        s += e[0];
+        c += e[0] > 0.0 ? 1.0 : 0.0; /* w > 0 exactly inside the support (q < 1) */
+        if (want & SUM_DNDT)
+            sdn += e[1];
+        if (visc && fmps_carries_pressure(role[j])) {
+            sx += up ? e[2] : -e[2];
+            sy += up ? e[3] : -e[3];
+        }
+    }
+    if (out->nd)
+        out->nd[i] = s;
+    if (out->count)
+        out->count[i] = c;
+    if (want & SUM_DNDT)
+        out->dndt[i] = sdn;
+    if (visc) {
+        out->lapu[2 * i] = o->nu * sx;
+        out->lapu[2 * i + 1] = o->nu * sy;
+    }
+}
+
+static void half_pairs_of(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, const pair_const *pc,
+                          size_t i, unsigned want)
+{
+    switch (want) {
+    case PASS_K: half_pairs(o, v, out, pc, i, PASS_K); break;
+    case PASS_STAR_HS: half_pairs(o, v, out, pc, i, PASS_STAR_HS); break;
+    default: half_pairs(o, v, out, pc, i, want);
+    }
+}
+
+static void half_sums_of(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, size_t i, unsigned want)
+{
+    switch (want) {
+    case PASS_K: half_sums(o, v, out, i, PASS_K); break;
+    case PASS_STAR_HS: half_sums(o, v, out, i, PASS_STAR_HS); break;
+    default: half_sums(o, v, out, i, want);
+    }
+}
+
+/* Whether the half pass applies: its inputs given, one diameter, the Wendland kernel. */
+static bool half_pass_ok(const fmps_opts *o, const fmps_view *v, const fmps_sums *out)
+{
+    if (!out->mirror || !out->half || o->mr_active || o->kernel != MPS_KERNEL_WENDLAND || v->n == 0)
+        return false;
+    for (size_t i = 1; i < v->n; i++)
+        if (v->diam[i] != v->diam[0])
+            return false;
+    return true;
+}
+
+static void half_pass(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, unsigned want)
+{
+    const pair_const pc = pair_consts(o, v->diam[0], v->diam[0]); /* every row's `same` */
+#pragma omp parallel if (v->n > FMPS_PAR_MIN)
+    {
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < v->n; i++)
+            half_pairs_of(o, v, out, &pc, i, want);
+        /* the barrier of the loop: phase 2 reads the values of other rows' pairs */
+#pragma omp for schedule(static)
+        for (size_t i = 0; i < v->n; i++)
+            half_sums_of(o, v, out, i, want);
+    }
+}
+
 void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out)
 {
     /* lapu of a fluid without viscosity is 0: formed by the visc test of pair_row */
@@ -405,6 +592,10 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
     }
     if (!want)
         return;
+    if (half_pass_ok(o, v, out)) {
+        half_pass(o, v, out, want);
+        return;
+    }
     if (o->mr_active)
         want |= SUM_MR;
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
