@@ -240,6 +240,9 @@ static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, cons
     if (!count)
         return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
     int nthreads = 1;
+    /* The last build's total (the lists change little from step to step): each buffer starts at
+     * its share of it plus 15 %, so that it is not regrown (and copied) while scanning. */
+    size_t last_total = nl->start && nl->n == n ? (size_t)nl->start[n] : 0;
 /* Small lists are built serially: entering a parallel region costs more than
      * the whole build below a few thousand particles. */
 #pragma omp parallel if (n > 4096)
@@ -256,6 +259,8 @@ static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, cons
         if (t < nt) {
             size_t a = n * (size_t)t / (size_t)nt, b = n * (size_t)(t + 1) / (size_t)nt;
             lo[t] = a;
+            if (n > 0)
+                buf_reserve(&bufs[t], last_total * (b - a) / n * 115 / 100 + 4096);
             for (size_t i = a; i < b; i++)
                 count[i] = scan(g, s, pos, radius, rg, i, &bufs[t]);
         }

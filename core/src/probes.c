@@ -204,14 +204,16 @@ static mps_real front_value(mps_core *c, const probe *p)
     for (size_t i = v.role_begin[MPS_ROLE_FLUID]; i < v.role_end[MPS_ROLE_FLUID]; i++) {
         if (v.body[i] != p->body)
             continue;
+        mps_real x = (v.pos[2 * i] * p->dir[0] + v.pos[2 * i + 1] * p->dir[1]) / dn;
+        if (!(x > best))
+            continue; /* cannot move the front: its neighbours need no count */
         int nb = 0;
         if (nl->start && nl->n == v.n)
             for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++)
                 nb += v.body[nl->idx[k]] == p->body;
         if (nb < p->min_nb)
             continue;
-        mps_real x = (v.pos[2 * i] * p->dir[0] + v.pos[2 * i + 1] * p->dir[1]) / dn;
-        best = x > best ? x : best;
+        best = x;
     }
     return best;
 }

@@ -171,7 +171,8 @@ void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lap
 #define FMPS_ALWAYS_INLINE inline
 #endif
 enum { SUM_ND = 1, SUM_DNDT = 2, SUM_VISC = 4, SUM_COEF = 8, SUM_GRADW = 16,
-       SUM_MR = 32 /* not a sum: the scene has several diameters (fmps_opts.mr_active) */ };
+       SUM_MR = 32, /* not a sum: the scene has several diameters (fmps_opts.mr_active) */
+       SUM_HL = 64 /* not a sum: the half pass's PPE profile is HL's (o->laplacian) */ };
 
 /* Constants of a pair of diameters: d_ij (fmps_dij), its support re_ij (pair_re) and the
  * Laplacian normalisations. A row computes them once for the pairs with d_j = d_i (all of
@@ -430,20 +431,24 @@ bool fmps_pair_mirror(const mps_nlist *nl, mps_index *mirror, mps_index *upper)
     return true;
 }
 
-/* Phase 1 for the pairs (i, j > i) of row i. */
+/* Phase 1 for the pairs (i, j > i) of row i. The pair constants are held in locals and the
+ * Wendland kernel of pair_kernels (wendland_q: the same operations, so the same bits) is written
+ * out for the pairs outside the clamps; outputs are restrict: they alias no input. */
 static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v, const fmps_sums *out,
                                           const pair_const *pc, size_t i, unsigned want)
 {
-    const mps_index k1 = v->nl->start[i + 1], *ix = v->nl->idx, *mir = out->mirror;
+    const mps_index k1 = v->nl->start[i + 1], *restrict ix = v->nl->idx, *restrict mir = out->mirror;
     mps_index k = v->nl->start[i];
-    const mps_real *pos = v->pos, *vel = v->vel;
-    const int32_t *role = v->role;
+    const mps_real *restrict pos = v->pos, *restrict vel = v->vel;
+    const int32_t *restrict role = v->role;
     const int32_t role_i = role[i];
     const bool dummy_i = role_i == MPS_ROLE_DUMMY, cp_i = fmps_carries_pressure(role_i),
                solid_i = role_i == MPS_ROLE_SOLID;
-    const bool want_dw = want & SUM_DNDT, want_h = want & SUM_COEF;
-    double *coef = out->coef;
-    mps_real *grad_w = out->grad_w, *hv = out->half;
+    const bool want_dw = want & SUM_DNDT, want_h = want & SUM_COEF, hl = want & SUM_HL;
+    double *restrict coef = out->coef;
+    mps_real *restrict grad_w = out->grad_w, *restrict hv = out->half;
+    const mps_real re = pc->re, re2 = pc->re2, inv_re = pc->inv_re, inv_re2 = pc->inv_re2, rmin = pc->rmin,
+                   rclamp = pc->rmin > pc->rlap ? pc->rmin : pc->rlap, k_visc = pc->k_visc, k_ppe = pc->k_ppe;
     const mps_real xi = pos[2 * i], yi = pos[2 * i + 1], ui = vel[2 * i], vi = vel[2 * i + 1];
     while (k < k1 && (size_t)ix[k] < i) /* sorted: the lower entries come first */
         k++;
@@ -461,8 +466,8 @@ static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v
             continue;
         }
         const mps_real dx = pos[2 * j] - xi, dy = pos[2 * j + 1] - yi, r2 = dx * dx + dy * dy, r = sqrt(r2);
-        const bool ppe_pair = cp_i && cp_j && r2 < pc->re2;
-        if (r >= pc->re) {
+        const bool ppe_pair = cp_i && cp_j && r2 < re2;
+        if (r >= re) {
             e[0] = e[1] = e[2] = e[3] = 0.0;
             if (want & SUM_COEF)
                 coef[k] = coef[m] = ppe_pair ? 0.0 : -1.0;
@@ -470,18 +475,26 @@ static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v
                 grad_w[k] = grad_w[m] = 0.0;
             continue;
         }
-        const pair_k pk = pair_kernels(o, r, pc, want_dw, want_h);
-        const bool apart = r >= pc->rmin;
+        pair_k pk;
+        if (r >= rclamp) { /* wendland_q */
+            const mps_real q = r * inv_re, a = 1.0 - q, a2 = a * a, a3 = a2 * a;
+            pk.w = a2 * a2 * (1.0 + 4.0 * q);
+            pk.dwr = want_dw ? -20.0 * a3 * inv_re2 : 0.0;
+            pk.h = want_h ? (hl ? 20.0 * a3 : pk.w) : 0.0;
+        } else {
+            pk = pair_kernels(o, r, pc, want_dw, want_h);
+        }
+        const bool apart = r >= rmin;
         const mps_real du = vel[2 * j] - ui, dv = vel[2 * j + 1] - vi;
         e[0] = pk.w;
         e[1] = want_dw && apart && !(solid_i && role_j == MPS_ROLE_SOLID) ? pk.dwr * (dx * du + dy * dv) : 0.0;
         if (want & SUM_VISC) {
-            const mps_real a = pc->k_visc * pk.w;
+            const mps_real a = k_visc * pk.w;
             e[2] = a * du;
             e[3] = a * dv;
         }
         if (want & SUM_COEF)
-            coef[k] = coef[m] = ppe_pair ? pc->k_ppe * pk.h : -1.0;
+            coef[k] = coef[m] = ppe_pair ? k_ppe * pk.h : -1.0;
         if (want & SUM_GRADW) {
             grad_w[k] = !dummy_i && cp_j && apart ? pk.w : 0.0;
             grad_w[m] = !dummy_j && cp_i && apart ? pk.w : 0.0;
@@ -540,7 +553,7 @@ static void half_pairs_of(const fmps_opts *o, const fmps_view *v, const fmps_sum
 {
     switch (want) {
     case PASS_K: half_pairs(o, v, out, pc, i, PASS_K); break;
-    case PASS_STAR_HS: half_pairs(o, v, out, pc, i, PASS_STAR_HS); break;
+    case PASS_STAR_HS | SUM_HL: half_pairs(o, v, out, pc, i, PASS_STAR_HS | SUM_HL); break;
     default: half_pairs(o, v, out, pc, i, want);
     }
 }
@@ -568,11 +581,12 @@ static bool half_pass_ok(const fmps_opts *o, const fmps_view *v, const fmps_sums
 static void half_pass(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, unsigned want)
 {
     const pair_const pc = pair_consts(o, v->diam[0], v->diam[0]); /* every row's `same` */
+    const unsigned want1 = want | ((want & SUM_COEF) && o->laplacian == FMPS_LAP_HL ? SUM_HL : 0u);
 #pragma omp parallel if (v->n > FMPS_PAR_MIN)
     {
 #pragma omp for schedule(static)
         for (size_t i = 0; i < v->n; i++)
-            half_pairs_of(o, v, out, &pc, i, want);
+            half_pairs_of(o, v, out, &pc, i, want1);
         /* the barrier of the loop: phase 2 reads the values of other rows' pairs */
 #pragma omp for schedule(static)
         for (size_t i = 0; i < v->n; i++)
