@@ -18,6 +18,7 @@ typedef struct grid {
     long reach; /* stencil half-width in cells: cells of size radius/reach */
     mps_index *cell_start; /* [nx*ny+1] */
     mps_index *cell_pts;   /* [n] */
+    mps_index *slot;       /* [n]: where particle i sits in cell_pts */
 } grid;
 
 /* Cell index of coordinate x, clamped to [0, nmax). The same value as clamping
@@ -55,8 +56,9 @@ static mps_status grid_build(grid *g, const mps_real *pos, size_t n, mps_real h,
     size_t nc = (size_t)(g->nx * g->ny);
     g->cell_start = mps_alloc((nc + 1) * sizeof(mps_index));
     g->cell_pts = mps_alloc((n ? n : 1) * sizeof(mps_index));
+    g->slot = mps_alloc((n ? n : 1) * sizeof(mps_index));
     mps_index *cell_of = mps_alloc((n ? n : 1) * sizeof(mps_index));
-    if (!g->cell_start || !g->cell_pts || !cell_of) {
+    if (!g->cell_start || !g->cell_pts || !g->slot || !cell_of) {
         mps_free(cell_of);
         return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
     }
@@ -73,8 +75,10 @@ static mps_status grid_build(grid *g, const mps_real *pos, size_t n, mps_real h,
         return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
     }
     memcpy(fill, g->cell_start, nc * sizeof(mps_index));
-    for (size_t i = 0; i < n; i++) /* stable: points of a cell stay in index order */
-        g->cell_pts[fill[cell_of[i]]++] = (mps_index)i;
+    for (size_t i = 0; i < n; i++) { /* stable: points of a cell stay in index order */
+        g->slot[i] = fill[cell_of[i]]++;
+        g->cell_pts[g->slot[i]] = (mps_index)i;
+    }
     mps_free(fill);
     mps_free(cell_of);
     return MPS_OK;
@@ -84,6 +88,7 @@ static void grid_free(grid *g)
 {
     mps_free(g->cell_start);
     mps_free(g->cell_pts);
+    mps_free(g->slot);
 }
 
 /* Cell-sorted copies of coordinates (and radii) make the stencil scan walk
@@ -157,6 +162,28 @@ static void sort_small(mps_index *a, mps_index n)
     }
 }
 
+/* Append the candidates q0 <= q < q1 within reach of (xi, yi) to out[m...]; return the new m.
+ * Branch-free append: about a third of the candidates pass, unpredictably, so a branch here
+ * costs more than the distance test itself. */
+static size_t append_within(const sorted *s, const mps_index *pts, mps_index q0, mps_index q1, mps_real xi,
+                            mps_real yi, mps_real ri, mps_real rg2, bool per_particle, mps_index *out, size_t m)
+{
+    if (per_particle) {
+        for (mps_index q = q0; q < q1; q++) {
+            mps_real dx = s->x[q] - xi, dy = s->y[q] - yi, r = ri > s->r[q] ? ri : s->r[q];
+            out[m] = pts[q];
+            m += dx * dx + dy * dy < r * r;
+        }
+    } else {
+        for (mps_index q = q0; q < q1; q++) {
+            mps_real dx = s->x[q] - xi, dy = s->y[q] - yi;
+            out[m] = pts[q];
+            m += dx * dx + dy * dy < rg2;
+        }
+    }
+    return m;
+}
+
 /* Append the sorted neighbours of i to b; return how many. */
 static mps_index scan(const grid *g, const sorted *s, const mps_real *pos, const mps_real *radius, mps_real rg, size_t i,
                       buf *b)
@@ -166,31 +193,21 @@ static mps_index scan(const grid *g, const sorted *s, const mps_real *pos, const
     long cx = cell_coord(xi, g->lo[0], g->h, g->nx), cy = cell_coord(yi, g->lo[1], g->h, g->ny);
     size_t first = b->n;
     long R = g->reach;
+    mps_index own = g->slot[i];
     for (long y = cy > R ? cy - R : 0; y <= cy + R && y < g->ny; y++) {
         long x0 = cx > R ? cx - R : 0, x1 = cx + R < g->nx ? cx + R : g->nx - 1;
         /* cells x0..x1 of a row are contiguous in the sorted arrays */
         mps_index q0 = g->cell_start[y * g->nx + x0], q1 = g->cell_start[y * g->nx + x1 + 1];
         if (!buf_reserve(b, (size_t)(q1 - q0)))
             return 0;
-        /* Branch-free append: about a third of the candidates pass, unpredictably,
-         * so a branch here costs more than the distance test itself. */
-        mps_index *out = b->v;
-        size_t m = b->n;
-        const mps_index *pts = g->cell_pts;
-        if (radius) {
-            for (mps_index q = q0; q < q1; q++) {
-                mps_real dx = s->x[q] - xi, dy = s->y[q] - yi, r = ri > s->r[q] ? ri : s->r[q];
-                out[m] = pts[q];
-                m += (dx * dx + dy * dy < r * r) & ((size_t)pts[q] != i);
-            }
+        /* i itself lies in the row of its own cell, at its slot: the candidates around it are
+         * scanned in two pieces (the same entries in the same order as one scan that skips it) */
+        if (y == cy) {
+            b->n = append_within(s, g->cell_pts, q0, own, xi, yi, ri, rg2, radius != NULL, b->v, b->n);
+            b->n = append_within(s, g->cell_pts, own + 1, q1, xi, yi, ri, rg2, radius != NULL, b->v, b->n);
         } else {
-            for (mps_index q = q0; q < q1; q++) {
-                mps_real dx = s->x[q] - xi, dy = s->y[q] - yi;
-                out[m] = pts[q];
-                m += (dx * dx + dy * dy < rg2) & ((size_t)pts[q] != i);
-            }
+            b->n = append_within(s, g->cell_pts, q0, q1, xi, yi, ri, rg2, radius != NULL, b->v, b->n);
         }
-        b->n = m;
     }
     mps_index k = (mps_index)(b->n - first);
     if (!b->oom)
