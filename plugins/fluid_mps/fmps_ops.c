@@ -399,9 +399,9 @@ static void pair_row_of(const fmps_opts *o, const fmps_view *v, const fmps_sums 
  * are the same from both sides, w'/r (r_ij . u_ij) has two sign flips, and the viscous term
  * k w (u_j - u_i) changes only its sign. Phase 1 therefore evaluates each pair once, from the
  * particle of lower index, into per-entry values (w, the Dn/Dt term, the viscous term) and writes
- * the per-entry outputs (a_ij, w_ij) of both sides; phase 2 sums every row over its whole list in
- * list order, reading its own entry's values for j > i and the mirror entry's for j < i: the same
- * terms in the same order as pair_row, hence the same bits. Adding a 0 where pair_row skips a term
+ * the per-entry outputs (a_ij, w_ij) and the values of both sides (the mirror entry of row j gets
+ * row j's side: the viscous term negated); phase 2 sums every row over its whole list in list
+ * order: the same terms in the same order as pair_row, hence the same bits. Adding a 0 where pair_row skips a term
  * changes no sum (a sum that starts at +0 never becomes -0). Each phase writes only its own rows'
  * values and the entries of its own pairs, so the bits do not depend on the thread count.
  * Used for single-resolution scenes with the Wendland kernel (the pair constants are then those of
@@ -457,7 +457,7 @@ static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v
         const mps_index m = mir[k];
         const int32_t role_j = role[j];
         const bool dummy_j = role_j == MPS_ROLE_DUMMY, cp_j = fmps_carries_pressure(role_j);
-        mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)k;
+        mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)k, *f = hv + FMPS_HALF_STRIDE * (size_t)m;
         if (dummy_i && dummy_j) { /* no row reads these values; the entries as pair_row_empty */
             if (want & SUM_COEF)
                 coef[k] = coef[m] = -1.0;
@@ -468,7 +468,7 @@ static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v
         const mps_real dx = pos[2 * j] - xi, dy = pos[2 * j + 1] - yi, r2 = dx * dx + dy * dy, r = sqrt(r2);
         const bool ppe_pair = cp_i && cp_j && r2 < re2;
         if (r >= re) {
-            e[0] = e[1] = e[2] = e[3] = 0.0;
+            e[0] = e[1] = e[2] = e[3] = f[0] = f[1] = f[2] = f[3] = 0.0;
             if (want & SUM_COEF)
                 coef[k] = coef[m] = ppe_pair ? 0.0 : -1.0;
             if (want & SUM_GRADW)
@@ -486,12 +486,17 @@ static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v
         }
         const bool apart = r >= rmin;
         const mps_real du = vel[2 * j] - ui, dv = vel[2 * j + 1] - vi;
-        e[0] = pk.w;
-        e[1] = want_dw && apart && !(solid_i && role_j == MPS_ROLE_SOLID) ? pk.dwr * (dx * du + dy * dv) : 0.0;
+        /* both sides' values, so that phase 2 reads its rows' entries in order: the same w and
+         * Dn/Dt term, the viscous term with its sign flipped, where the row's side takes it (a
+         * pressure-carrying neighbour; only fluid rows use it) */
+        e[0] = f[0] = pk.w;
+        e[1] = f[1] = want_dw && apart && !(solid_i && role_j == MPS_ROLE_SOLID) ? pk.dwr * (dx * du + dy * dv) : 0.0;
         if (want & SUM_VISC) {
-            const mps_real a = k_visc * pk.w;
-            e[2] = a * du;
-            e[3] = a * dv;
+            const mps_real a = k_visc * pk.w, ax = a * du, ay = a * dv;
+            e[2] = cp_j ? ax : 0.0;
+            e[3] = cp_j ? ay : 0.0;
+            f[2] = cp_i ? -ax : 0.0;
+            f[3] = cp_i ? -ay : 0.0;
         }
         if (want & SUM_COEF)
             coef[k] = coef[m] = ppe_pair ? k_ppe * pk.h : -1.0;
@@ -502,14 +507,14 @@ static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v
     }
 }
 
-/* Phase 2: row i's sums over its whole list, in list order (pair_row's order). */
+/* Phase 2: row i's sums over its whole list, in list order (pair_row's order), from the values
+ * phase 1 left in the row's own entries. */
 static FMPS_ALWAYS_INLINE void half_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, size_t i,
                                          unsigned want)
 {
-    const mps_index k0 = v->nl->start[i], k1 = v->nl->start[i + 1], *ix = v->nl->idx, *mir = out->mirror;
-    const int32_t *role = v->role;
-    const int32_t role_i = role[i];
-    const mps_real *hv = out->half;
+    const mps_index k0 = v->nl->start[i], k1 = v->nl->start[i + 1];
+    const int32_t role_i = v->role[i];
+    const mps_real *restrict hv = out->half;
     const bool visc = (want & SUM_VISC) && role_i == MPS_ROLE_FLUID;
     if (want & SUM_VISC)
         out->lapu[2 * i] = out->lapu[2 * i + 1] = 0.0;
@@ -524,16 +529,14 @@ static FMPS_ALWAYS_INLINE void half_sums(const fmps_opts *o, const fmps_view *v,
     }
     mps_real s = 0, c = 0, sdn = 0, sx = 0, sy = 0;
     for (mps_index k = k0; k < k1; k++) {
-        const size_t j = (size_t)ix[k];
-        const bool up = j > i;
-        const mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)(up ? k : mir[k]);
+        const mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)k;
         s += e[0];
         c += e[0] > 0.0 ? 1.0 : 0.0; /* w > 0 exactly inside the support (q < 1) */
         if (want & SUM_DNDT)
             sdn += e[1];
-        if (visc && fmps_carries_pressure(role[j])) {
-            sx += up ? e[2] : -e[2];
-            sy += up ? e[3] : -e[3];
+        if (want & SUM_VISC) {
+            sx += e[2];
+            sy += e[3];
         }
     }
     if (out->nd)
