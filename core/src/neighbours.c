@@ -1,7 +1,7 @@
 /* Cell-linked-list neighbour search with CSR output.
- * Two passes over the same cell stencil (count, then fill) keep the lists
- * exactly sized without per-thread buffers; each list is then sorted by index
- * so that every later sum is independent of the thread count. */
+ * One pass over the cell stencil into per-thread buffers (static particle ranges,
+ * concatenated in particle order); each list is sorted by index so that every later
+ * sum is independent of the thread count. */
 #include <float.h>
 #include <math.h>
 #include <string.h>

@@ -6,7 +6,8 @@
  * re_ij = re_ratio D_ij and, unless multires = off, the neighbour's volume share
  * (d_j/D_ij)^2 (docs/theory-multiresolution.md, MR-1 ... MR-5), so that particles of
  * different sizes meet with one symmetric weight. Loops write only their
- * own particle's entries: the results do not depend on the thread count. */
+ * own particle's entries (the half passes: their own pairs' two entries, HALF_PASS): the
+ * results do not depend on the thread count. */
 #include <math.h>
 
 #include "fmps.h"
