@@ -189,18 +189,8 @@ typedef struct fmps_sums {
                              it reads only the rows of its unknowns) */
     mps_real *grad_w;     /* per neighbour-list entry: w(r_ij) where j carries pressure and
                              FMPS_R_MIN_FRAC re_ij <= r_ij < re_ij, 0 elsewhere (fmps_grad_p) */
-    /* Optional (HALF_PASS, fmps_ops.c): fmps_pair_mirror of the view's lists and a scratch of
-     * FMPS_HALF_STRIDE reals per entry. With both, a single-resolution Wendland pass evaluates
-     * each pair once, from its lower-index particle, and gives the same bits as without. */
-    const mps_index *mirror;
-    mps_real *half;
 } fmps_sums;
 void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out);
-#define FMPS_HALF_STRIDE 4
-/* The entry of each pair's other side: for entry k of row i (j = idx[k]), mirror[k] is the entry
- * of row j that holds i; upper[i] the first entry of row i with idx > i. Needs sorted lists
- * (the core's) and symmetric ones; returns false (the arrays then unusable) when a list is not. */
-bool fmps_pair_mirror(const mps_nlist *nl, mps_index *mirror, mps_index *upper);
 /* u* = u + dt (lapu + acc) on fluid particles: the update of fmps_predict_velocity for a
  * lapu formed by fmps_pair_sums. */
 void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lapu);

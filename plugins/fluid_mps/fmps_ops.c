@@ -6,8 +6,7 @@
  * re_ij = re_ratio D_ij and, unless multires = off, the neighbour's volume share
  * (d_j/D_ij)^2 (docs/theory-multiresolution.md, MR-1 ... MR-5), so that particles of
  * different sizes meet with one symmetric weight. Loops write only their
- * own particle's entries (the half passes: their own pairs' two entries, HALF_PASS): the
- * results do not depend on the thread count. */
+ * own particle's entries: the results do not depend on the thread count. */
 #include <math.h>
 
 #include "fmps.h"
@@ -172,8 +171,7 @@ void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lap
 #define FMPS_ALWAYS_INLINE inline
 #endif
 enum { SUM_ND = 1, SUM_DNDT = 2, SUM_VISC = 4, SUM_COEF = 8, SUM_GRADW = 16,
-       SUM_MR = 32, /* not a sum: the scene has several diameters (fmps_opts.mr_active) */
-       SUM_HL = 64 /* not a sum: the half pass's PPE profile is HL's (o->laplacian) */ };
+       SUM_MR = 32 /* not a sum: the scene has several diameters (fmps_opts.mr_active) */ };
 
 /* Constants of a pair of diameters: d_ij (fmps_dij), its support re_ij (pair_re) and the
  * Laplacian normalisations. A row computes them once for the pairs with d_j = d_i (all of
@@ -395,209 +393,6 @@ static void pair_row_of(const fmps_opts *o, const fmps_view *v, const fmps_sums 
     }
 }
 
-/* ---- HALF_PASS: each pair evaluated once ----------------------------------------------
- * A pair's terms are symmetric to the bit: r_ji = -r_ij exactly, so r^2, r and every kernel value
- * are the same from both sides, w'/r (r_ij . u_ij) has two sign flips, and the viscous term
- * k w (u_j - u_i) changes only its sign. Phase 1 therefore evaluates each pair once, from the
- * particle of lower index, into per-entry values (w, the Dn/Dt term, the viscous term) and writes
- * the per-entry outputs (a_ij, w_ij) and the values of both sides (the mirror entry of row j gets
- * row j's side: the viscous term negated); phase 2 sums every row over its whole list in list
- * order: the same terms in the same order as pair_row, hence the same bits. Adding a 0 where pair_row skips a term
- * changes no sum (a sum that starts at +0 never becomes -0). Each phase writes only its own rows'
- * values and the entries of its own pairs, so the bits do not depend on the thread count.
- * Used for single-resolution scenes with the Wendland kernel (the pair constants are then those of
- * one diameter); other scenes take pair_row. */
-bool fmps_pair_mirror(const mps_nlist *nl, mps_index *mirror, mps_index *upper)
-{
-    const mps_index *st = nl->start, *ix = nl->idx;
-    size_t n = nl->n;
-    for (size_t i = 0; i < n; i++)
-        upper[i] = st[i];
-    /* Rows in ascending order: the entries of row j that point below j are met in ascending
-     * order, one per earlier row, so upper[j] walks through them. */
-    for (size_t i = 0; i < n; i++) {
-        mps_index k = upper[i], k1 = st[i + 1];
-        if (k < k1 && (size_t)ix[k] < i)
-            return false; /* row i lists a j < i that does not list i */
-        for (; k < k1; k++) {
-            size_t j = (size_t)ix[k];
-            mps_index p = upper[j];
-            if (j <= i || p >= st[j + 1] || (size_t)ix[p] != i)
-                return false; /* unsorted or asymmetric */
-            mirror[k] = p;
-            mirror[p] = k;
-            upper[j] = p + 1;
-        }
-    }
-    return true;
-}
-
-/* Phase 1 for the pairs (i, j > i) of row i. The pair constants are held in locals and the
- * Wendland kernel of pair_kernels (wendland_q: the same operations, so the same bits) is written
- * out for the pairs outside the clamps; outputs are restrict: they alias no input. */
-static FMPS_ALWAYS_INLINE void half_pairs(const fmps_opts *o, const fmps_view *v, const fmps_sums *out,
-                                          const pair_const *pc, size_t i, unsigned want)
-{
-    const mps_index k1 = v->nl->start[i + 1], *restrict ix = v->nl->idx, *restrict mir = out->mirror;
-    mps_index k = v->nl->start[i];
-    const mps_real *restrict pos = v->pos, *restrict vel = v->vel;
-    const int32_t *restrict role = v->role;
-    const int32_t role_i = role[i];
-    const bool dummy_i = role_i == MPS_ROLE_DUMMY, cp_i = fmps_carries_pressure(role_i),
-               solid_i = role_i == MPS_ROLE_SOLID;
-    const bool want_dw = want & SUM_DNDT, want_h = want & SUM_COEF, hl = want & SUM_HL;
-    double *restrict coef = out->coef;
-    mps_real *restrict grad_w = out->grad_w, *restrict hv = out->half;
-    const mps_real re = pc->re, re2 = pc->re2, inv_re = pc->inv_re, inv_re2 = pc->inv_re2, rmin = pc->rmin,
-                   rclamp = pc->rmin > pc->rlap ? pc->rmin : pc->rlap, k_visc = pc->k_visc, k_ppe = pc->k_ppe;
-    const mps_real xi = pos[2 * i], yi = pos[2 * i + 1], ui = vel[2 * i], vi = vel[2 * i + 1];
-    while (k < k1 && (size_t)ix[k] < i) /* sorted: the lower entries come first */
-        k++;
-    for (; k < k1; k++) {
-        const size_t j = (size_t)ix[k];
-        const mps_index m = mir[k];
-        const int32_t role_j = role[j];
-        const bool dummy_j = role_j == MPS_ROLE_DUMMY, cp_j = fmps_carries_pressure(role_j);
-        mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)k, *f = hv + FMPS_HALF_STRIDE * (size_t)m;
-        if (dummy_i && dummy_j) { /* no row reads these values; the entries as pair_row_empty */
-            if (want & SUM_COEF)
-                coef[k] = coef[m] = -1.0;
-            if (want & SUM_GRADW)
-                grad_w[k] = grad_w[m] = 0.0;
-            continue;
-        }
-        const mps_real dx = pos[2 * j] - xi, dy = pos[2 * j + 1] - yi, r2 = dx * dx + dy * dy, r = sqrt(r2);
-        const bool ppe_pair = cp_i && cp_j && r2 < re2;
-        if (r >= re) {
-            e[0] = e[1] = e[2] = e[3] = f[0] = f[1] = f[2] = f[3] = 0.0;
-            if (want & SUM_COEF)
-                coef[k] = coef[m] = ppe_pair ? 0.0 : -1.0;
-            if (want & SUM_GRADW)
-                grad_w[k] = grad_w[m] = 0.0;
-            continue;
-        }
-        pair_k pk;
-        if (r >= rclamp) { /* wendland_q */
-            const mps_real q = r * inv_re, a = 1.0 - q, a2 = a * a, a3 = a2 * a;
-            pk.w = a2 * a2 * (1.0 + 4.0 * q);
-            pk.dwr = want_dw ? -20.0 * a3 * inv_re2 : 0.0;
-            pk.h = want_h ? (hl ? 20.0 * a3 : pk.w) : 0.0;
-        } else {
-            pk = pair_kernels(o, r, pc, want_dw, want_h);
-        }
-        const bool apart = r >= rmin;
-        const mps_real du = vel[2 * j] - ui, dv = vel[2 * j + 1] - vi;
-        /* both sides' values, so that phase 2 reads its rows' entries in order: the same w and
-         * Dn/Dt term, the viscous term with its sign flipped, where the row's side takes it (a
-         * pressure-carrying neighbour; only fluid rows use it) */
-        e[0] = f[0] = pk.w;
-        e[1] = f[1] = want_dw && apart && !(solid_i && role_j == MPS_ROLE_SOLID) ? pk.dwr * (dx * du + dy * dv) : 0.0;
-        if (want & SUM_VISC) {
-            const mps_real a = k_visc * pk.w, ax = a * du, ay = a * dv;
-            e[2] = cp_j ? ax : 0.0;
-            e[3] = cp_j ? ay : 0.0;
-            f[2] = cp_i ? -ax : 0.0;
-            f[3] = cp_i ? -ay : 0.0;
-        }
-        if (want & SUM_COEF)
-            coef[k] = coef[m] = ppe_pair ? k_ppe * pk.h : -1.0;
-        if (want & SUM_GRADW) {
-            grad_w[k] = !dummy_i && cp_j && apart ? pk.w : 0.0;
-            grad_w[m] = !dummy_j && cp_i && apart ? pk.w : 0.0;
-        }
-    }
-}
-
-/* Phase 2: row i's sums over its whole list, in list order (pair_row's order), from the values
- * phase 1 left in the row's own entries. */
-static FMPS_ALWAYS_INLINE void half_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, size_t i,
-                                         unsigned want)
-{
-    const mps_index k0 = v->nl->start[i], k1 = v->nl->start[i + 1];
-    const int32_t role_i = v->role[i];
-    const mps_real *restrict hv = out->half;
-    const bool visc = (want & SUM_VISC) && role_i == MPS_ROLE_FLUID;
-    if (want & SUM_VISC)
-        out->lapu[2 * i] = out->lapu[2 * i + 1] = 0.0;
-    if (role_i == MPS_ROLE_DUMMY) {
-        if (out->nd)
-            out->nd[i] = 0.0;
-        if (out->count)
-            out->count[i] = 0.0;
-        if (want & SUM_DNDT)
-            out->dndt[i] = 0.0;
-        return;
-    }
-    mps_real s = 0, c = 0, sdn = 0, sx = 0, sy = 0;
-    for (mps_index k = k0; k < k1; k++) {
-        const mps_real *e = hv + FMPS_HALF_STRIDE * (size_t)k;
-        s += e[0];
-        c += e[0] > 0.0 ? 1.0 : 0.0; /* w > 0 exactly inside the support (q < 1) */
-        if (want & SUM_DNDT)
-            sdn += e[1];
-        if (want & SUM_VISC) {
-            sx += e[2];
-            sy += e[3];
-        }
-    }
-    if (out->nd)
-        out->nd[i] = s;
-    if (out->count)
-        out->count[i] = c;
-    if (want & SUM_DNDT)
-        out->dndt[i] = sdn;
-    if (visc) {
-        out->lapu[2 * i] = o->nu * sx;
-        out->lapu[2 * i + 1] = o->nu * sy;
-    }
-}
-
-static void half_pairs_of(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, const pair_const *pc,
-                          size_t i, unsigned want)
-{
-    switch (want) {
-    case PASS_K: half_pairs(o, v, out, pc, i, PASS_K); break;
-    case PASS_STAR_HS | SUM_HL: half_pairs(o, v, out, pc, i, PASS_STAR_HS | SUM_HL); break;
-    default: half_pairs(o, v, out, pc, i, want);
-    }
-}
-
-static void half_sums_of(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, size_t i, unsigned want)
-{
-    switch (want) {
-    case PASS_K: half_sums(o, v, out, i, PASS_K); break;
-    case PASS_STAR_HS: half_sums(o, v, out, i, PASS_STAR_HS); break;
-    default: half_sums(o, v, out, i, want);
-    }
-}
-
-/* Whether the half pass applies: its inputs given, one diameter, the Wendland kernel. */
-static bool half_pass_ok(const fmps_opts *o, const fmps_view *v, const fmps_sums *out)
-{
-    if (!out->mirror || !out->half || o->mr_active || o->kernel != MPS_KERNEL_WENDLAND || v->n == 0)
-        return false;
-    for (size_t i = 1; i < v->n; i++)
-        if (v->diam[i] != v->diam[0])
-            return false;
-    return true;
-}
-
-static void half_pass(const fmps_opts *o, const fmps_view *v, const fmps_sums *out, unsigned want)
-{
-    const pair_const pc = pair_consts(o, v->diam[0], v->diam[0]); /* every row's `same` */
-    const unsigned want1 = want | ((want & SUM_COEF) && o->laplacian == FMPS_LAP_HL ? SUM_HL : 0u);
-#pragma omp parallel if (v->n > FMPS_PAR_MIN)
-    {
-#pragma omp for schedule(static)
-        for (size_t i = 0; i < v->n; i++)
-            half_pairs_of(o, v, out, &pc, i, want1);
-        /* the barrier of the loop: phase 2 reads the values of other rows' pairs */
-#pragma omp for schedule(static)
-        for (size_t i = 0; i < v->n; i++)
-            half_sums_of(o, v, out, i, want);
-    }
-}
-
 void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out)
 {
     /* lapu of a fluid without viscosity is 0: formed by the visc test of pair_row */
@@ -610,10 +405,6 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
     }
     if (!want)
         return;
-    if (half_pass_ok(o, v, out)) {
-        half_pass(o, v, out, want);
-        return;
-    }
     if (o->mr_active)
         want |= SUM_MR;
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)

@@ -102,12 +102,6 @@ typedef struct fmps_ctx {
     mps_real *pair_w, *pair_pos;
     size_t pair_cap;
     long pair_step;
-    /* HALF_PASS (fmps_ops.c): each entry's mirror and the pair values, for the lists of step
-     * mirror_step (mirror_ok: the lists were sorted and symmetric) */
-    mps_index *mirror, *upper;
-    mps_real *half;
-    long mirror_step;
-    bool mirror_ok;
     fmps_ppe_stats last;
     mps_fluid_ops ops;
 } fmps_ctx;
@@ -182,9 +176,6 @@ static void ctx_free(fmps_ctx *c)
     for (size_t k = 0; k < sizeof arr / sizeof arr[0]; k++)
         mps_free(*arr[k]);
     mps_free(c->pair_coef);
-    mps_free(c->mirror);
-    mps_free(c->upper);
-    mps_free(c->half);
     mps_free(c);
 }
 
@@ -199,9 +190,6 @@ static mps_status alloc_scratch(fmps_ctx *c, mps_err *e)
         !(c->pair_pos = mps_alloc(2 * n * sizeof(mps_real))))
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory");
     c->pair_step = -1;
-    c->mirror_step = -1;
-    if (!(c->upper = mps_alloc(n * sizeof(mps_index))))
-        return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory");
     return MPS_OK;
 }
 
@@ -212,34 +200,12 @@ static mps_status ensure_pair_arrays(fmps_ctx *c, size_t pairs, mps_err *e)
         return MPS_OK;
     mps_free(c->pair_coef);
     mps_free(c->pair_w);
-    mps_free(c->mirror);
-    mps_free(c->half);
     c->pair_cap = pairs + pairs / 4 + 16;
     c->pair_coef = mps_alloc(c->pair_cap * sizeof(double));
     c->pair_w = mps_alloc(c->pair_cap * sizeof(mps_real));
-    c->mirror = mps_alloc(c->pair_cap * sizeof(mps_index));
-    c->half = mps_alloc(c->pair_cap * FMPS_HALF_STRIDE * sizeof(mps_real));
-    c->mirror_step = -1;
-    if (!c->pair_coef || !c->pair_w || !c->mirror || !c->half) {
+    if (!c->pair_coef || !c->pair_w) {
         c->pair_cap = 0;
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory for %zu neighbour pairs", pairs);
-    }
-    return MPS_OK;
-}
-
-/* The mirror entries of this step's lists for the half passes (built once per step: the core
- * rebuilds the lists at NEIGHBOURS, before PREDICT); the sums get them when usable. */
-static mps_status pair_mirror(fmps_ctx *c, mps_core *core, const fmps_view *v, fmps_sums *sums)
-{
-    MPS_TRY(ensure_pair_arrays(c, (size_t)v->nl->start[v->n], mps_core_err(core)));
-    long step = mps_core_step(core);
-    if (c->mirror_step != step) {
-        c->mirror_ok = v->nl->n == v->n && fmps_pair_mirror(v->nl, c->mirror, c->upper);
-        c->mirror_step = step;
-    }
-    if (c->mirror_ok) {
-        sums->mirror = c->mirror;
-        sums->half = c->half;
     }
     return MPS_OK;
 }
@@ -352,8 +318,6 @@ static mps_status fmps_predict(void *ctx, mps_core *core)
         at_k.nd = c->nd_k;
         at_k.dndt = c->dndt_k;
     }
-    c->mirror_step = -1; /* the lists of this step are new (also after a repeat of the stages) */
-    MPS_TRY(pair_mirror(c, core, &v, &at_k));
     fmps_pair_sums(&c->o, &v, &at_k);
     fmps_advance_predictor(&v, dt, c->work2);
 #pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
@@ -380,7 +344,6 @@ static mps_status fmps_assemble(void *ctx, mps_core *core)
     fmps_sums at_star = {.nd = c->nd, .count = c->count, .coef = c->pair_coef, .grad_w = c->pair_w};
     if (c->o.source == FMPS_SOURCE_HS)
         at_star.dndt = c->dndt;
-    MPS_TRY(pair_mirror(c, core, &v, &at_star));
     fmps_pair_sums(&c->o, &v, &at_star);
     memcpy(c->pair_pos, v.pos, 2 * v.n * sizeof(mps_real));
     c->pair_step = mps_core_step(core);

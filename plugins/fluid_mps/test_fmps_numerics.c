@@ -24,8 +24,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <omp.h>
-
 #include "fmps.h"
 #include "test_check.h"
 
@@ -168,84 +166,6 @@ static void test_gradient(void)
 }
 
 static void build_tank(cloud *c, mps_real d, int nw, int nh, int wall_h);
-
-/* 2c. HALF_PASS: with the mirror entries each pair is evaluated once, from the lower index, and
- *    the rows are summed in list order through the mirror. On a jittered single-resolution tank
- *    of 4,700 particles (above FMPS_PAR_MIN, so the passes run threaded) with moving solid
- *    particles in the water (their pairs skip Dn/Dt) and a coincident pair, both plugin passes
- *    give the bits of the row-by-row passes (memcmp: the same terms in the same order), with 1
- *    and 2 threads; a list that lacks one of a pair's two entries is refused. */
-static void test_half_pass(void)
-{
-    fmps_opts o = plugin_support_opts();
-    const mps_real d = 0.01;
-    cloud c = {0};
-    build_tank(&c, d, 60, 60, 64);
-    unsigned seed = 777;
-    for (size_t i = 0; i < c.n; i++) {
-        if (c.role[i] != MPS_ROLE_FLUID)
-            continue;
-        for (int q = 0; q < 2; q++) {
-            seed = seed * 1103515245u + 12345u;
-            c.pos[2 * i + q] += 0.4 * d * ((double)(seed >> 8 & 0xffff) / 65535.0 - 0.5);
-        }
-        c.vel[2 * i] = sin(23.0 * c.pos[2 * i + 1]);
-        c.vel[2 * i + 1] = cos(13.0 * c.pos[2 * i]);
-        if (i % 97 == 5)
-            c.role[i] = MPS_ROLE_SOLID;
-    }
-    c.pos[2 * 300] = c.pos[2 * 301];
-    c.pos[2 * 300 + 1] = c.pos[2 * 301 + 1];
-    fmps_view v = cloud_view(&c, &o);
-    size_t n = c.n, pairs = (size_t)v.nl->start[n];
-    CHECK(n > FMPS_PAR_MIN, "half pass: the tank (%zu particles) must exceed FMPS_PAR_MIN", n);
-    mps_index *mirror = malloc(pairs * sizeof *mirror), *upper = malloc(n * sizeof *upper);
-    mps_real *half = malloc(pairs * FMPS_HALF_STRIDE * sizeof(mps_real));
-    CHECK(fmps_pair_mirror(v.nl, mirror, upper), "half pass: the core's lists are not symmetric");
-    enum { ND, CNT, DN, GW, COEF, LAP, NARR };
-    size_t len[NARR] = {n, n, n, pairs, pairs, 2 * n};
-    mps_real *ref[NARR], *got[NARR];
-    for (int a = 0; a < NARR; a++) {
-        ref[a] = malloc(len[a] * sizeof(mps_real));
-        got[a] = malloc(len[a] * sizeof(mps_real));
-    }
-    int nt0 = omp_get_max_threads();
-    for (int nt = 1; nt <= 2; nt++) {
-        omp_set_num_threads(nt);
-        for (int pass = 0; pass < 2; pass++) {
-            for (int h = 0; h < 2; h++) {
-                mps_real **out = h ? got : ref;
-                fmps_sums s = pass == 0 ? (fmps_sums){.nd = out[ND], .dndt = out[DN], .lapu = out[LAP]}
-                                        : (fmps_sums){.nd = out[ND], .count = out[CNT], .dndt = out[DN],
-                                                      .coef = out[COEF], .grad_w = out[GW]};
-                if (h) {
-                    s.mirror = mirror;
-                    s.half = half;
-                }
-                for (int a = 0; a < NARR; a++) /* a value the pass does not write shows up */
-                    memset(out[a], 0x5a, len[a] * sizeof(mps_real));
-                fmps_pair_sums(&o, &v, &s);
-            }
-            bool same = true;
-            for (int a = 0; a < NARR; a++)
-                same = same && !memcmp(ref[a], got[a], len[a] * sizeof(mps_real));
-            CHECK(same, "half pass %s, %d thread(s): not the bits of the row-by-row pass", pass ? "r*" : "r^k", nt);
-        }
-    }
-    omp_set_num_threads(nt0);
-    mps_index *ix = c.nl.idx, save = ix[c.nl.start[500]];
-    ix[c.nl.start[500]] = (mps_index)(n - 1); /* row 500 loses a neighbour (and gains a far one) */
-    CHECK(!fmps_pair_mirror(v.nl, mirror, upper), "half pass: an asymmetric list was accepted");
-    ix[c.nl.start[500]] = save;
-    for (int a = 0; a < NARR; a++) {
-        free(ref[a]);
-        free(got[a]);
-    }
-    free(mirror);
-    free(upper);
-    free(half);
-    cloud_free(&c);
-}
 
 /* 2b. The one-pass pair sums (fmps_pair_sums) on a disordered tank with a patch of
  *    half-diameter particles (multi-resolution pairs) and one coincident pair:
@@ -827,7 +747,6 @@ int main(void)
     test_laplacian();
     test_gradient();
     test_pair_sums();
-    test_half_pass();
     test_ppe();
     test_hydrostatic(FMPS_SOURCE_HS, 1, 1, 1, 1);
     test_free_surface();
