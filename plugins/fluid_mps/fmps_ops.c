@@ -171,7 +171,8 @@ void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lap
 #define FMPS_ALWAYS_INLINE inline
 #endif
 enum { SUM_ND = 1, SUM_DNDT = 2, SUM_VISC = 4, SUM_COEF = 8, SUM_GRADW = 16,
-       SUM_MR = 32 /* not a sum: the scene has several diameters (fmps_opts.mr_active) */ };
+       SUM_MR = 32, /* not a sum: the scene has several diameters (fmps_opts.mr_active) */
+       SUM_UNI = 64 /* not a sum: one diameter and the Wendland kernel (uniform_pass) */ };
 
 /* Constants of a pair of diameters: d_ij (fmps_dij), its support re_ij (pair_re) and the
  * Laplacian normalisations. A row computes them once for the pairs with d_j = d_i (all of
@@ -279,8 +280,9 @@ static FMPS_ALWAYS_INLINE void pair_row(const fmps_opts *o, const fmps_view *v, 
      * structure, like a wall, has no such relative velocity: nothing changes for it. */
     bool solid_i = role_i == MPS_ROLE_SOLID;
     const bool mr = want & SUM_MR; /* volume shares and row constants (MR-1, MR-3) */
-    double *coef = out->coef;
-    mps_real *grad_w = out->grad_w;
+    double *restrict coef = out->coef; /* the outputs alias no input */
+    mps_real *restrict grad_w = out->grad_w;
+    const bool uni = want & SUM_UNI; /* every pair is a `same` pair and the kernel Wendland's */
     if (want & SUM_VISC)
         out->lapu[2 * i] = out->lapu[2 * i + 1] = 0.0;
     if (role_i == MPS_ROLE_DUMMY) { /* dummies only complete their neighbours' sums */
@@ -295,13 +297,14 @@ static FMPS_ALWAYS_INLINE void pair_row(const fmps_opts *o, const fmps_view *v, 
     }
     mps_real xi = pos[2 * i], yi = pos[2 * i + 1], ui = vel[2 * i], vi = vel[2 * i + 1], di = diam[i];
     const pair_const same = pair_consts(o, di, di);
+    const mps_real rclamp = same.rmin > same.rlap ? same.rmin : same.rlap; /* pair_kernels' clamps */
     mps_real s = 0, c = 0, sdn = 0, sx = 0, sy = 0;
     for (mps_index k = k0; k < k1; k++) {
         size_t j = (size_t)ix[k];
         mps_real dx = pos[2 * j] - xi, dy = pos[2 * j + 1] - yi, r2 = dx * dx + dy * dy, r = sqrt(r2);
         pair_const other;
         const pair_const *pc = &same;
-        if (diam[j] != di) {
+        if (!uni && diam[j] != di) {
             other = pair_consts(o, di, diam[j]);
             pc = &other;
         }
@@ -315,7 +318,8 @@ static FMPS_ALWAYS_INLINE void pair_row(const fmps_opts *o, const fmps_view *v, 
                 grad_w[k] = 0.0;
             continue;
         }
-        pair_k pk = pair_kernels(o, r, pc, want_dw, want_h);
+        /* outside the clamps pair_kernels is wendland_q: called directly, the same bits */
+        pair_k pk = uni && r >= rclamp ? wendland_q(o, r, &same, want_dw, want_h) : pair_kernels(o, r, pc, want_dw, want_h);
         bool apart = r >= pc->rmin; /* operators that divide by r skip the rest */
         if (mr && pc->vol != 1.0) { /* MR-1: a neighbour counts with its volume share */
             pk.w *= pc->vol;
@@ -370,6 +374,12 @@ static void pair_row_of(const fmps_opts *o, const fmps_view *v, const fmps_sums 
     case PASS_K:
         pair_row(o, v, out, i, PASS_K);
         break;
+    case PASS_K | SUM_UNI: /* the passes of a single-resolution Wendland scene */
+        pair_row(o, v, out, i, PASS_K | SUM_UNI);
+        break;
+    case PASS_STAR_HS | SUM_UNI:
+        pair_row(o, v, out, i, PASS_STAR_HS | SUM_UNI);
+        break;
     case SUM_VISC:
         pair_row(o, v, out, i, SUM_VISC);
         break;
@@ -393,6 +403,18 @@ static void pair_row_of(const fmps_opts *o, const fmps_view *v, const fmps_sums 
     }
 }
 
+/* One diameter and the Wendland kernel: every pair takes its row's constants and, outside the
+ * clamps, wendland_q (SUM_UNI). */
+static bool uniform_pass(const fmps_opts *o, const fmps_view *v)
+{
+    if (o->kernel != MPS_KERNEL_WENDLAND)
+        return false;
+    for (size_t i = 1; i < v->n; i++)
+        if (v->diam[i] != v->diam[0])
+            return false;
+    return true;
+}
+
 void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out)
 {
     /* lapu of a fluid without viscosity is 0: formed by the visc test of pair_row */
@@ -407,6 +429,8 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
         return;
     if (o->mr_active)
         want |= SUM_MR;
+    else if (uniform_pass(o, v))
+        want |= SUM_UNI;
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v->n; i++)
         pair_row_of(o, v, out, i, want);
