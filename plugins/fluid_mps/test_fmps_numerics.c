@@ -167,6 +167,65 @@ static void test_gradient(void)
 
 static void build_tank(cloud *c, mps_real d, int nw, int nh, int wall_h);
 
+/* 2c. The single-resolution passes (SUM_UNI: one diameter, Wendland) give the bits of the general
+ *    row loop: a jittered tank with moving solid particles (their pairs skip Dn/Dt) and a
+ *    coincident pair, once as it is (SUM_UNI) and once with one far particle of another
+ *    diameter appended (no pair changes, but the general loop runs): both plugin passes give
+ *    identical sums and per-entry values for the tank's particles (memcmp). */
+static void test_uniform_pass(void)
+{
+    fmps_opts o = plugin_support_opts();
+    const mps_real d = 0.01;
+    cloud a = {0}, b = {0};
+    build_tank(&a, d, 20, 16, 20);
+    unsigned seed = 777;
+    for (size_t i = 0; i < a.n; i++) {
+        if (a.role[i] != MPS_ROLE_FLUID)
+            continue;
+        for (int q = 0; q < 2; q++) {
+            seed = seed * 1103515245u + 12345u;
+            a.pos[2 * i + q] += 0.4 * d * ((double)(seed >> 8 & 0xffff) / 65535.0 - 0.5);
+        }
+        a.vel[2 * i] = sin(23.0 * a.pos[2 * i + 1]);
+        a.vel[2 * i + 1] = cos(13.0 * a.pos[2 * i]);
+        if (i % 37 == 5)
+            a.role[i] = MPS_ROLE_SOLID;
+    }
+    a.pos[2 * 100] = a.pos[2 * 101];
+    a.pos[2 * 100 + 1] = a.pos[2 * 101 + 1];
+    for (size_t i = 0; i < a.n; i++)
+        cloud_add(&b, a.pos[2 * i], a.pos[2 * i + 1], a.diam[i], a.role[i]);
+    memcpy(b.vel, a.vel, 2 * a.n * sizeof(mps_real));
+    cloud_add(&b, 5.0, 5.0, 0.5 * d, MPS_ROLE_FLUID); /* far from all: no pair */
+    fmps_view va = cloud_view(&a, &o), vb = cloud_view(&b, &o);
+    size_t n = a.n, pairs = (size_t)va.nl->start[n];
+    CHECK((size_t)vb.nl->start[n] == pairs && !memcmp(va.nl->idx, vb.nl->idx, pairs * sizeof(mps_index)),
+          "uniform pass: the far particle changed the lists");
+    enum { ND, CNT, DN, GW, COEF, LAP, NARR };
+    size_t len[NARR] = {n, n, n, pairs, pairs, 2 * n};
+    for (int pass = 0; pass < 2; pass++) {
+        mps_real *out[2][NARR];
+        for (int h = 0; h < 2; h++) {
+            for (int q = 0; q < NARR; q++)
+                out[h][q] = calloc(len[q] + 2, sizeof(mps_real)); /* + the far particle's */
+            mps_real **x = out[h];
+            fmps_sums sm = pass == 0 ? (fmps_sums){.nd = x[ND], .dndt = x[DN], .lapu = x[LAP]}
+                                     : (fmps_sums){.nd = x[ND], .count = x[CNT], .dndt = x[DN], .coef = x[COEF],
+                                                   .grad_w = x[GW]};
+            fmps_pair_sums(&o, h ? &vb : &va, &sm);
+        }
+        bool same = true;
+        for (int q = 0; q < NARR; q++) {
+            same = same && !memcmp(out[0][q], out[1][q], len[q] * sizeof(mps_real));
+            free(out[0][q]);
+            free(out[1][q]);
+        }
+        CHECK(same, "uniform pass %s: not the bits of the general row loop", pass ? "r*" : "r^k");
+    }
+    cloud_free(&a);
+    cloud_free(&b);
+}
+
 /* 2b. The one-pass pair sums (fmps_pair_sums) on a disordered tank with a patch of
  *    half-diameter particles (multi-resolution pairs) and one coincident pair:
  *    (a) the plugin's two passes (ECS state r^k: n, Dn/Dt, viscosity; PPE state r*: n,
@@ -747,6 +806,7 @@ int main(void)
     test_laplacian();
     test_gradient();
     test_pair_sums();
+    test_uniform_pass();
     test_ppe();
     test_hydrostatic(FMPS_SOURCE_HS, 1, 1, 1, 1);
     test_free_surface();
