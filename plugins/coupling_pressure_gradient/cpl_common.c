@@ -199,16 +199,32 @@ void cpl_common_destroy(cpl_common *c)
 #define CPL_SURFACE_RADIUS 1.5 /* in d_i: holds the 8 nearest lattice neighbours */
 #define CPL_FULL_NEIGHBOURS 8
 
+/* Material around structure particle i: its own body's particles, and those of
+ * any other non-fluid body (wall, dummy, another structure) that abut it, i.e.
+ * lie within CPL_SURFACE_RADIUS d_i. Without the abutting ones, a face that
+ * touches a wall counts as open: the panel's keel-end particle, whose end face
+ * abuts the fixture's keel bar, had a normal tilted 45 deg along the span and
+ * took the pressure of the water beside the bar as a load along the span
+ * (GM100, up to 0.8 kN/m; docs/validation-panels.md). Particles of other bodies
+ * further away stay out: they are across water, not part of this face. */
+static bool cpl_is_material(const mps_pview *v, size_t i, size_t j, mps_real r, mps_real rs)
+{
+    if (v->body[j] == v->body[i])
+        return true;
+    return v->role[j] != MPS_ROLE_FLUID && r < rs;
+}
+
 bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2])
 {
     mps_real sx = 0, sy = 0, rs = CPL_SURFACE_RADIUS * v->diam[i];
     int close = 0;
     for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
         size_t j = (size_t)nl->idx[k];
-        if (v->body[j] != v->body[i])
-            continue;
         mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
-        mps_real r = sqrt(dx * dx + dy * dy), w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, re);
+        mps_real r = sqrt(dx * dx + dy * dy);
+        if (!cpl_is_material(v, i, j, r, rs))
+            continue;
+        mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, re);
         close += r < rs;
         sx += w * dx;
         sy += w * dy;

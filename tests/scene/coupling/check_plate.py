@@ -30,7 +30,9 @@ Assertions (coarse, spacing 0.005 m = plate thickness / 3, 0.3 s; --full:
     neighbours in front of each surface particle (centred 1-1.5 d0 in front of
     the face, not at it) and the fluid pressure next to the plate is depressed
     by the plate's Dirichlet (dry) bottom layer in the PPE, which the DS
-    reaction partly makes up for: +3.3% measured at d0 = 5 mm, with no reason
+    reaction more than makes up for: +6.1% measured at d0 = 5 mm (+3.5%
+    before the surface normal counted the abutting floor particles as
+    material, when the two top corners took 0.71 of their share), with no reason
     to expect the 2% of the consistent scheme (docs/validation-coupling.md;
     at d0 = 2.5 mm this scheme goes unstable on this plate, which is why it is
     not the default);
