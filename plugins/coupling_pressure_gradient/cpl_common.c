@@ -199,19 +199,47 @@ void cpl_common_destroy(cpl_common *c)
 #define CPL_SURFACE_RADIUS 1.5 /* in d_i: holds the 8 nearest lattice neighbours */
 #define CPL_FULL_NEIGHBOURS 8
 
-/* Material around structure particle i: its own body's particles, and those of
- * any other non-fluid body (wall, dummy, another structure) that abut it, i.e.
- * lie within CPL_SURFACE_RADIUS d_i. Without the abutting ones, a face that
- * touches a wall counts as open: the panel's keel-end particle, whose end face
- * abuts the fixture's keel bar, had a normal tilted 45 deg along the span and
- * took the pressure of the water beside the bar as a load along the span
- * (GM100, up to 0.8 kN/m; docs/validation-panels.md). Particles of other bodies
- * further away stay out: they are across water, not part of this face. */
-static bool cpl_is_material(const mps_pview *v, size_t i, size_t j, mps_real r, mps_real rs)
+/* A face of particle i pressed against another body is not wetted. The outward
+ * normal from i's own body, n, is stripped of its component towards the
+ * abutting material of other non-fluid bodies (wall, dummy, another structure:
+ * their particles within CPL_SURFACE_RADIUS d_i, direction m); what is left is
+ * the open part of the face. Without this the panel's keel-end particle, whose
+ * end face abuts the fixture's keel bar, had a normal tilted 45 deg along the
+ * span and took the pressure of the water beside the bar as a load along the
+ * span (GM100 up to 0.8 kN/m; SG 0.36-0.45 kN/m of a 2-10 kN/m load at 2-4 ms,
+ * where the keel flange also lies under the first face particles, less than a
+ * particle's room away). Other bodies' particles further away are across
+ * water, not part of this face. */
+#define CPL_OPEN_FACE 0.5 /* |open part of n| below this: the face is covered (corner against a wall: 0.71) */
+
+static bool cpl_open_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2])
 {
-    if (v->body[j] == v->body[i])
-        return true;
-    return v->role[j] != MPS_ROLE_FLUID && r < rs;
+    mps_real mx = 0, my = 0, rs = CPL_SURFACE_RADIUS * v->diam[i];
+    for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
+        size_t j = (size_t)nl->idx[k];
+        if (v->body[j] == v->body[i] || v->role[j] == MPS_ROLE_FLUID)
+            continue;
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real r = sqrt(dx * dx + dy * dy);
+        if (r >= rs)
+            continue;
+        mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, re);
+        mx += w * dx;
+        my += w * dy;
+    }
+    mps_real len = sqrt(mx * mx + my * my);
+    if (len <= 0)
+        return true; /* nothing abuts: n unchanged (bit for bit) */
+    mx /= len, my /= len;
+    mps_real toward = n[0] * mx + n[1] * my;
+    if (toward <= 0)
+        return true; /* the other body lies behind the face */
+    mps_real ox = n[0] - toward * mx, oy = n[1] - toward * my, open = sqrt(ox * ox + oy * oy);
+    if (open < CPL_OPEN_FACE)
+        return false;
+    n[0] = ox / open;
+    n[1] = oy / open;
+    return true;
 }
 
 bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2])
@@ -220,11 +248,10 @@ bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, si
     int close = 0;
     for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
         size_t j = (size_t)nl->idx[k];
-        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
-        mps_real r = sqrt(dx * dx + dy * dy);
-        if (!cpl_is_material(v, i, j, r, rs))
+        if (v->body[j] != v->body[i])
             continue;
-        mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, re);
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real r = sqrt(dx * dx + dy * dy), w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, re);
         close += r < rs;
         sx += w * dx;
         sy += w * dy;
@@ -234,7 +261,7 @@ bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, si
         return false;
     n[0] = -sx / len;
     n[1] = -sy / len;
-    return true;
+    return cpl_open_normal(v, nl, re, i, n);
 }
 
 

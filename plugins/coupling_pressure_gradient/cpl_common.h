@@ -112,10 +112,10 @@ mps_status cpl_iter_end(cpl_common *c, mps_core *core);
 mps_status cpl_save(cpl_common *c, mps_blob *b);
 mps_status cpl_load(cpl_common *c, mps_blob *b);
 
-/* Outward unit normal n of the structure at solid particle i from the material
- * around it: its own body's neighbours and the non-fluid particles of other
- * bodies that abut it, within 1.5 d (Wendland weights at re); false for
- * interior particles (a full lattice: 8 such neighbours within 1.5 d). */
+/* Outward unit normal n of the open face of solid particle i: from its own
+ * body's neighbours (Wendland weights at re), without the part that points into
+ * abutting particles of another non-fluid body; false for interior particles (a
+ * full lattice: 8 neighbours within 1.5 d) and for faces covered by another body. */
 bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2]);
 
 /* Density of particle i (mass per unit width / d^2). */
