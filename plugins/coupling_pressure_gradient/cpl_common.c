@@ -211,10 +211,28 @@ void cpl_common_destroy(cpl_common *c)
  * particle's room away). Other bodies' particles further away are across
  * water, not part of this face. */
 #define CPL_OPEN_FACE 0.5 /* |open part of n| below this: the face is covered (corner against a wall: 0.71) */
+#define CPL_MAX_ABUTTING 4
 
-static bool cpl_open_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2])
+typedef struct abutting {
+    mps_real m[2]; /* Wendland-weighted sum of the directions to the abutting particles */
+    int body[CPL_MAX_ABUTTING], nbody;
+} abutting;
+
+static bool abutting_body(const abutting *ab, int body)
 {
-    mps_real mx = 0, my = 0, rs = CPL_SURFACE_RADIUS * v->diam[i];
+    for (int b = 0; b < ab->nbody; b++)
+        if (ab->body[b] == body)
+            return true;
+    return false;
+}
+
+/* The particles of other non-fluid bodies within CPL_SURFACE_RADIUS d_i of i,
+ * and the bodies they belong to. */
+static void find_abutting(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, abutting *ab)
+{
+    mps_real rs = CPL_SURFACE_RADIUS * v->diam[i];
+    ab->m[0] = ab->m[1] = 0;
+    ab->nbody = 0;
     for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
         size_t j = (size_t)nl->idx[k];
         if (v->body[j] == v->body[i] || v->role[j] == MPS_ROLE_FLUID)
@@ -224,22 +242,55 @@ static bool cpl_open_normal(const mps_pview *v, const mps_nlist *nl, mps_real re
         if (r >= rs)
             continue;
         mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, r, re);
-        mx += w * dx;
-        my += w * dy;
+        ab->m[0] += w * dx;
+        ab->m[1] += w * dy;
+        if (!abutting_body(ab, v->body[j]) && ab->nbody < CPL_MAX_ABUTTING)
+            ab->body[ab->nbody++] = v->body[j];
     }
-    mps_real len = sqrt(mx * mx + my * my);
+}
+
+/* Outward normal of i with its own body and the abutting bodies taken as one
+ * piece of material (all their particles within the support): the wetted face
+ * of a corner whose end abuts a wall, normal to that face. */
+static bool joint_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, const abutting *ab,
+                         mps_real n[2])
+{
+    mps_real sx = 0, sy = 0;
+    for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
+        size_t j = (size_t)nl->idx[k];
+        if (v->role[j] == MPS_ROLE_FLUID || (v->body[j] != v->body[i] && !abutting_body(ab, v->body[j])))
+            continue;
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real w = mps_kernel_w(MPS_KERNEL_WENDLAND, sqrt(dx * dx + dy * dy), re);
+        sx += w * dx;
+        sy += w * dy;
+    }
+    mps_real len = sqrt(sx * sx + sy * sy);
+    if (len <= 0)
+        return false;
+    n[0] = -sx / len;
+    n[1] = -sy / len;
+    return true;
+}
+
+/* n (from i's own body) is kept when nothing abuts i or the abutting body lies
+ * behind the face; the face is covered (false) when less than CPL_OPEN_FACE of
+ * n is left after removing its part towards the abutting material (a wall less
+ * than a particle's room in front); otherwise the normal of the joint material. */
+static bool cpl_open_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2])
+{
+    abutting ab;
+    find_abutting(v, nl, re, i, &ab);
+    mps_real len = sqrt(ab.m[0] * ab.m[0] + ab.m[1] * ab.m[1]);
     if (len <= 0)
         return true; /* nothing abuts: n unchanged (bit for bit) */
-    mx /= len, my /= len;
-    mps_real toward = n[0] * mx + n[1] * my;
+    mps_real mx = ab.m[0] / len, my = ab.m[1] / len, toward = n[0] * mx + n[1] * my;
     if (toward <= 0)
-        return true; /* the other body lies behind the face */
-    mps_real ox = n[0] - toward * mx, oy = n[1] - toward * my, open = sqrt(ox * ox + oy * oy);
-    if (open < CPL_OPEN_FACE)
+        return true;
+    mps_real ox = n[0] - toward * mx, oy = n[1] - toward * my;
+    if (sqrt(ox * ox + oy * oy) < CPL_OPEN_FACE)
         return false;
-    n[0] = ox / open;
-    n[1] = oy / open;
-    return true;
+    return joint_normal(v, nl, re, i, &ab, n);
 }
 
 bool cpl_surface_normal(const mps_pview *v, const mps_nlist *nl, mps_real re, size_t i, mps_real n[2])

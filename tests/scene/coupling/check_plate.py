@@ -47,6 +47,7 @@ Assertions (coarse, spacing 0.005 m = plate thickness / 3, 0.3 s; --full:
     opening between fluid and structure, the defect the paper's scheme
     avoids, would push it towards 2 d0 and beyond).
 """
+import math
 import os
 import sys
 
@@ -87,6 +88,29 @@ def geometry_checks(label, out):
     ck.check(worst_gap < 1.2 * d0, f"{label}: worst mean fluid-plate spacing {worst_gap / d0:.3f} d0 < 1.2 d0")
 
 
+def corner_load_checks(label, out):
+    """pressure_integration: the plate's two top corner particles abut the floor's
+    wall and dummy particles with their end faces, so only their top face is wetted
+    and their load must point down, normal to it. Before covered faces were made dry
+    (2026-12-15) their normal was tilted 45 deg and the load too (its horizontal part
+    from the water above the floor beside the plate). 10 deg: the corner's own-body
+    normal after removing the floor's part is vertical to the lattice's symmetry; the
+    bound leaves room for the plate's bending slope (under 1e-3 rad) and the
+    Wendland weights of an uneven neighbourhood, and is far from 45."""
+    worst = 0.0
+    for snap in common.snapshots(out)[1:]:
+        _, a = common.vtp.read(snap)
+        solid = [i for i, r in enumerate(a["role"]) if r[0] == common.ROLE_SOLID]
+        top = max(a["Points"][i][1] for i in solid)
+        row = sorted((a["Points"][i][0], i) for i in solid if a["Points"][i][1] > top - 0.25 * d0)
+        for _, i in (row[0], row[-1]):
+            ax, ay = a["acc_fluid"][i][0], a["acc_fluid"][i][1]
+            if ax or ay:
+                worst = max(worst, math.degrees(math.atan2(abs(ax), -ay)))
+    ck.check(worst < 10.0, f"{label}: the top corners' load is {worst:.1f} deg from the downward normal "
+                           f"(< 10 deg: their end faces abut the floor and are dry)")
+
+
 for label, sets, tol, t_end in variants:
     out = os.path.join(work, label)
     r = ck.run(scene, out, base + sets + [f"simulation.end_time={t_end}"])
@@ -102,6 +126,8 @@ for label, sets, tol, t_end in variants:
     w, _ = common.mean_between(rows, "mid_y", 0.1, t_end)
     ck.check(0.5 < w / W_MID < 1.5, f"{label}: mean mid-span deflection {w:.3g} m vs beam theory {W_MID:.3g} m")
     geometry_checks(label, out)
+    if label == "integration_symplectic":
+        corner_load_checks(label, out)
     print(f"{label}: wall time {common.summary(out)['wall_time']:.1f} s")
 
 sys.exit(ck.done())
