@@ -30,7 +30,7 @@ Assertions (coarse, spacing 0.005 m = plate thickness / 3, 0.3 s; --full:
     neighbours in front of each surface particle (centred 1-1.5 d0 in front of
     the face, not at it) and the fluid pressure next to the plate is depressed
     by the plate's Dirichlet (dry) bottom layer in the PPE, which the DS
-    reaction more than makes up for: +5.8% measured at d0 = 5 mm (+3.5%
+    reaction more than makes up for: +6.1% measured at d0 = 5 mm (+3.5%
     before the faces covered by the floor's particles were made dry, when the
     two top corners had a 45-degree normal and took 0.71 of their share), with no reason
     to expect the 2% of the consistent scheme (docs/validation-coupling.md;
