@@ -60,35 +60,35 @@ static mps_status cpi_create(mps_core *core, const mps_section *sec, void **out)
     return MPS_OK;
 }
 
-/* Up to this many particles of other non-fluid bodies near a face particle are
- * kept for the line-of-sight test (a wall row and its dummies within re: ~20). */
-#define CPI_MAX_BLOCKERS 64
-
-/* Particles of other non-fluid bodies (walls, dummies, other structures) within
- * i's support: they may stand between i and a fluid neighbour. */
-static size_t gather_blockers(const mps_pview *v, const mps_nlist *nl, size_t i, size_t *blk)
+/* A particle of another non-fluid body (wall, dummy, another structure): it may stand between
+ * i and a fluid neighbour. */
+static bool blocks(const mps_pview *v, size_t i, size_t k)
 {
-    size_t nb = 0;
-    for (mps_index k = nl->start[i]; k < nl->start[i + 1] && nb < CPI_MAX_BLOCKERS; k++) {
-        size_t j = (size_t)nl->idx[k];
-        if (v->body[j] != v->body[i] && v->role[j] != MPS_ROLE_FLUID)
-            blk[nb++] = j;
-    }
-    return nb;
+    return v->body[k] != v->body[i] && v->role[k] != MPS_ROLE_FLUID;
+}
+
+static bool any_blocker(const mps_pview *v, const mps_nlist *nl, size_t i)
+{
+    for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++)
+        if (blocks(v, i, (size_t)nl->idx[k]))
+            return true;
+    return false;
 }
 
 /* Is fluid particle j seen from i through another body? True when a blocker's
- * disc (radius d_k / 2) crosses the segment i-j. The support reaches ~3 d, so a
- * face near a thin wall (SG's keel flange lies 0.9-1.6 d0 under the panel's
- * first face particles) otherwise averaged the pressure of the water on the
- * wall's far side into its load: 0.16-0.40 kN/m per particle at 2 ms, SG at
- * delta/d0 = 2 (docs/validation-panels.md). */
-static bool seen_through_body(const mps_pview *v, size_t i, size_t j, const size_t *blk, size_t nb)
+ * disc (radius d_k / 2) among i's neighbours crosses the segment i-j. The
+ * support reaches ~3 d, so a face near a thin wall (SG's keel flange lies
+ * 0.9-1.6 d0 under the panel's first face particles) otherwise averaged the
+ * pressure of the water on the wall's far side into its load: 0.16-0.40 kN/m
+ * per particle at 2 ms, SG at delta/d0 = 2 (docs/validation-panels.md). */
+static bool seen_through_body(const mps_pview *v, const mps_nlist *nl, size_t i, size_t j)
 {
     mps_real ex = v->pos[2 * j] - v->pos[2 * i], ey = v->pos[2 * j + 1] - v->pos[2 * i + 1];
     mps_real ee = ex * ex + ey * ey;
-    for (size_t b = 0; b < nb; b++) {
-        size_t k = blk[b];
+    for (mps_index m = nl->start[i]; m < nl->start[i + 1]; m++) {
+        size_t k = (size_t)nl->idx[m];
+        if (!blocks(v, i, k))
+            continue;
         mps_real kx = v->pos[2 * k] - v->pos[2 * i], ky = v->pos[2 * k + 1] - v->pos[2 * i + 1];
         mps_real t = (kx * ex + ky * ey) / ee;
         if (t <= 0 || t >= 1)
@@ -106,15 +106,14 @@ static bool seen_through_body(const mps_pview *v, size_t i, size_t j, const size
 static bool face_pressure(const cpl_common *c, const mps_pview *v, const mps_nlist *nl, const mps_real *p, size_t i,
                           const mps_real n[2], mps_real *pbar)
 {
-    size_t blk[CPI_MAX_BLOCKERS];
-    size_t nb = gather_blockers(v, nl, i, blk);
+    bool near_body = any_blocker(v, nl, i); /* most face particles: no line-of-sight test */
     mps_real sw = 0, swp = 0;
     for (mps_index k = nl->start[i]; k < nl->start[i + 1]; k++) {
         size_t j = (size_t)nl->idx[k];
         if (v->role[j] != MPS_ROLE_FLUID)
             continue;
         mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
-        if (dx * n[0] + dy * n[1] <= 0 || (nb && seen_through_body(v, i, j, blk, nb)))
+        if (dx * n[0] + dy * n[1] <= 0 || (near_body && seen_through_body(v, nl, i, j)))
             continue;
         /* MR-6: the pair's support and volume share (a fine face reaches the coarse fluid) */
         mps_real re = cpl_pair_re(c, v->diam[i], v->diam[j]);

@@ -72,6 +72,7 @@ typedef struct fmps_opts {
      * and mr_dmax = d_max of the scene: a single-resolution scene multiplies by 1. */
     int multires;           /* enum fmps_multires */
     bool mr_active;         /* multires != off and the scene has more than one diameter */
+    bool one_diam;          /* every particle has the same diameter (fmps_mr_prepare) */
     mps_real mr_vref2, mr_dmax;
     fmps_mr_row mr_rows[FMPS_MR_MAX_DIAMETERS]; /* multires = common, diameters < d_max */
     int mr_nrows;

@@ -103,6 +103,9 @@ mps_status fmps_mr_prepare(fmps_opts *o, const mps_real *diam, size_t n, mps_err
     o->mr_vref2 = dmax > 0.0 ? dmin * dmin : 0.0;
     o->mr_dmax = dmax;
     o->mr_active = o->multires != FMPS_MR_OFF && dmin < dmax;
+    o->one_diam = n > 0;
+    for (size_t i = 1; i < n && o->one_diam; i++)
+        o->one_diam = diam[i] == diam[0];
     o->mr_nrows = 0;
     if (o->multires != FMPS_MR_COMMON)
         return MPS_OK;
@@ -172,7 +175,7 @@ void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lap
 #endif
 enum { SUM_ND = 1, SUM_DNDT = 2, SUM_VISC = 4, SUM_COEF = 8, SUM_GRADW = 16,
        SUM_MR = 32, /* not a sum: the scene has several diameters (fmps_opts.mr_active) */
-       SUM_UNI = 64 /* not a sum: one diameter and the Wendland kernel (uniform_pass) */ };
+       SUM_UNI = 64 /* not a sum: one diameter (fmps_opts.one_diam) and the Wendland kernel */ };
 
 /* Constants of a pair of diameters: d_ij (fmps_dij), its support re_ij (pair_re) and the
  * Laplacian normalisations. A row computes them once for the pairs with d_j = d_i (all of
@@ -403,18 +406,6 @@ static void pair_row_of(const fmps_opts *o, const fmps_view *v, const fmps_sums 
     }
 }
 
-/* One diameter and the Wendland kernel: every pair takes its row's constants and, outside the
- * clamps, wendland_q (SUM_UNI). */
-static bool uniform_pass(const fmps_opts *o, const fmps_view *v)
-{
-    if (o->kernel != MPS_KERNEL_WENDLAND)
-        return false;
-    for (size_t i = 1; i < v->n; i++)
-        if (v->diam[i] != v->diam[0])
-            return false;
-    return true;
-}
-
 void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out)
 {
     /* lapu of a fluid without viscosity is 0: formed by the visc test of pair_row */
@@ -429,7 +420,7 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
         return;
     if (o->mr_active)
         want |= SUM_MR;
-    else if (uniform_pass(o, v))
+    else if (o->one_diam && o->kernel == MPS_KERNEL_WENDLAND) /* every pair takes its row's constants */
         want |= SUM_UNI;
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v->n; i++)

@@ -874,11 +874,13 @@ static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, si
     return chunk_total(cd, r, r, nu);
 }
 
-/* q = A d and d.q on this thread's blocks. Ends with a barrier. */
-static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+/* q = A x on this thread's blocks, minus b when b is given, with the chunked sum of x.q (no b)
+ * or q.q (with b). Ends with a barrier. Inlined into its two callers with b constant, so each
+ * keeps its own loop. */
+static inline double team_product(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd, const double *x,
+                                  const double *b)
 {
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
-    const double *d = s->d;
     double *q = s->q, acc = 0.0;
     const csr_view A = {s->colp, s->rowi, s->val};
     for (size_t blk = blo; blk < bhi; blk++) {
@@ -886,15 +888,26 @@ static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, co
         block_rows(blk, nu, &lo, &hi);
         double sum = chunk_starts(lo) ? 0.0 : acc;
         for (size_t u = lo; u < hi; u++) {
-            q[u] = matvec_row(A, d, u);
-            sum += d[u] * q[u];
+            q[u] = matvec_row(A, x, u);
+            if (b) {
+                q[u] -= b[u];
+                sum += q[u] * q[u];
+            } else {
+                sum += x[u] * q[u];
+            }
         }
         if (head_block(lo, row_lo))
             head_store(cd, lo, hi, sum);
         acc = sum;
     }
 #pragma omp barrier
-    return chunk_total(cd, d, q, nu);
+    return b ? chunk_total(cd, q, q, nu) : chunk_total(cd, x, q, nu);
+}
+
+/* q = A d and d.q on this thread's blocks. Ends with a barrier. */
+static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+{
+    return team_product(s, blo, bhi, cd, s->d, NULL);
 }
 
 /* d = z + beta d on this thread's blocks. Ends with a barrier. */
@@ -911,25 +924,7 @@ static PHASE_NOINLINE void team_direction(fmps_ppe *s, size_t blo, size_t bhi, d
 /* ||A x - b|| with residual_norm's bits, on the team (the final check of a solve). */
 static PHASE_NOINLINE double team_true_residual(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
 {
-    size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
-    const double *x = s->x, *b = s->b;
-    double *q = s->q, acc = 0.0;
-    const csr_view A = {s->colp, s->rowi, s->val};
-    for (size_t blk = blo; blk < bhi; blk++) {
-        size_t lo, hi;
-        block_rows(blk, nu, &lo, &hi);
-        double sum = chunk_starts(lo) ? 0.0 : acc;
-        for (size_t u = lo; u < hi; u++) {
-            q[u] = matvec_row(A, x, u);
-            q[u] -= b[u];
-            sum += q[u] * q[u];
-        }
-        if (head_block(lo, row_lo))
-            head_store(cd, lo, hi, sum);
-        acc = sum;
-    }
-#pragma omp barrier
-    return sqrt(chunk_total(cd, q, q, nu));
+    return sqrt(team_product(s, blo, bhi, cd, s->x, s->b));
 }
 
 /* The CG loop, run by every thread of the region (PCG_TEAM). */

@@ -174,7 +174,7 @@ static void build_tank(cloud *c, mps_real d, int nw, int nh, int wall_h);
  *    identical sums and per-entry values for the tank's particles (memcmp). */
 static void test_uniform_pass(void)
 {
-    fmps_opts o = plugin_support_opts();
+    fmps_opts oa = plugin_support_opts(), ob = oa;
     const mps_real d = 0.01;
     cloud a = {0}, b = {0};
     build_tank(&a, d, 20, 16, 20);
@@ -197,7 +197,11 @@ static void test_uniform_pass(void)
         cloud_add(&b, a.pos[2 * i], a.pos[2 * i + 1], a.diam[i], a.role[i]);
     memcpy(b.vel, a.vel, 2 * a.n * sizeof(mps_real));
     cloud_add(&b, 5.0, 5.0, 0.5 * d, MPS_ROLE_FLUID); /* far from all: no pair */
-    fmps_view va = cloud_view(&a, &o), vb = cloud_view(&b, &o);
+    mps_err e = {0};
+    CHECK(fmps_mr_prepare(&oa, a.diam, a.n, &e) == MPS_OK && fmps_mr_prepare(&ob, b.diam, b.n, &e) == MPS_OK,
+          "uniform pass: %s", e.msg);
+    CHECK(oa.one_diam && !ob.one_diam, "uniform pass: one_diam %d / %d, expected 1 / 0", oa.one_diam, ob.one_diam);
+    fmps_view va = cloud_view(&a, &oa), vb = cloud_view(&b, &ob);
     size_t n = a.n, pairs = (size_t)va.nl->start[n];
     CHECK((size_t)vb.nl->start[n] == pairs && !memcmp(va.nl->idx, vb.nl->idx, pairs * sizeof(mps_index)),
           "uniform pass: the far particle changed the lists");
@@ -212,7 +216,7 @@ static void test_uniform_pass(void)
             fmps_sums sm = pass == 0 ? (fmps_sums){.nd = x[ND], .dndt = x[DN], .lapu = x[LAP]}
                                      : (fmps_sums){.nd = x[ND], .count = x[CNT], .dndt = x[DN], .coef = x[COEF],
                                                    .grad_w = x[GW]};
-            fmps_pair_sums(&o, h ? &vb : &va, &sm);
+            fmps_pair_sums(h ? &ob : &oa, h ? &vb : &va, &sm);
         }
         bool same = true;
         for (int q = 0; q < NARR; q++) {
