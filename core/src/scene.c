@@ -37,17 +37,36 @@ static mps_status need_positive(body_ctx *bc, const char *key, mps_real v)
                              "must be > 0 for shape = %s (got %g)", mps_param_str(bc->s, "shape"), v);
 }
 
+/* rectangle's cutout box (xmin ymin xmax ymax), or an empty box when not given. */
+static mps_status read_cutout(body_ctx *bc, mps_real cut[4])
+{
+    cut[0] = cut[1] = 1;
+    cut[2] = cut[3] = 0;
+    if (!mps_param_given(bc->s, "cutout"))
+        return MPS_OK;
+    if (mps_param_vec(bc->s, "cutout", cut, 4) != 4 || cut[2] <= cut[0] || cut[3] <= cut[1])
+        return mps_section_error(&bc->c->err, MPS_ERR_INPUT, bc->s, "cutout",
+                                 "must be four numbers xmin ymin xmax ymax with xmax > xmin and ymax > ymin");
+    return MPS_OK;
+}
+
 static mps_status build_rectangle(body_ctx *bc)
 {
     mps_real o[2], sz[2];
     mps_param_vec(bc->s, "origin", o, 2);
     mps_param_vec(bc->s, "size", sz, 2);
     MPS_TRY(need_positive(bc, "size", fmin(sz[0], sz[1])));
+    mps_real cut[4];
+    MPS_TRY(read_cutout(bc, cut));
     long nx = cells(sz[0], bc->d), ny = cells(sz[1], bc->d);
     mps_role r = bc->role == MPS_ROLE_WALL ? MPS_ROLE_WALL : bc->role;
     for (long j = 0; j < ny; j++)
-        for (long i = 0; i < nx; i++)
-            MPS_TRY(add(bc, r, o[0] + (i + 0.5) * bc->d, o[1] + (j + 0.5) * bc->d));
+        for (long i = 0; i < nx; i++) {
+            mps_real x = o[0] + (i + 0.5) * bc->d, y = o[1] + (j + 0.5) * bc->d;
+            if (x > cut[0] && x < cut[2] && y > cut[1] && y < cut[3])
+                continue; /* left to the body that fills the cutout (e.g. a finer fluid block) */
+            MPS_TRY(add(bc, r, x, y));
+        }
     return MPS_OK;
 }
 
@@ -205,6 +224,8 @@ static mps_status build_body(mps_core *c, int b)
     mps_param_vec(bi->sec, "velocity", bc.v, 2);
     static mps_status (*const shapes[])(body_ctx *) = {build_rectangle, build_tank, build_plate,
                                                         build_wedge, build_polyline, build_csv};
+    if (mps_param_given(bi->sec, "cutout") && strcmp(mps_param_str(bi->sec, "shape"), "rectangle") != 0)
+        return mps_section_error(&c->err, MPS_ERR_INPUT, bi->sec, "cutout", "is only allowed with shape = rectangle");
     MPS_TRY(shapes[mps_param_choice(bi->sec, "shape")](&bc));
     if (bc.count == 0)
         return mps_section_error(&c->err, MPS_ERR_INPUT, bi->sec, "shape",

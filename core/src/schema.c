@@ -64,6 +64,9 @@ const mps_param mps_schema_body[] = {
     {"keel", MPS_PARAM_VEC, "0 0", 0, 0, NOLIM, NULL, 2, "m", "wedge: keel point (lowest point of the wetted faces)."},
     {"deadrise", MPS_PARAM_REAL, "10", 0, 80, 0, NULL, 0, "deg", "wedge: deadrise angle."},
     {"half_width", MPS_PARAM_REAL, "0", 0, 1e4, 0, NULL, 0, "m", "wedge: horizontal extent of each half."},
+    {"cutout", MPS_PARAM_VEC, "", 0, 0, NOLIM, NULL, 0, "m",
+     "rectangle: xmin ymin xmax ymax of a box left empty (particles with centres inside are not made), for another "
+     "body to fill, e.g. a finer fluid block (refine). Default: none."},
     {"points", MPS_PARAM_VEC, "", 0, 0, NOLIM, NULL, 0, "m",
      "polyline: x0 y0 x1 y1 ... ; wall layers are laid on the right of the direction of travel."},
     {"file", MPS_PARAM_STRING, "", 0, 0, NOLIM, NULL, 0, NULL,
@@ -74,6 +77,9 @@ const mps_param mps_schema_body[] = {
     {"rho", MPS_PARAM_REAL, "1000", 0, 1e6, MPS_PARAM_MIN_OPEN, NULL, 0, "kg/m^3", "Density; mass = rho d^2 per unit width."},
     {"spacing", MPS_PARAM_REAL, "0", 0, 10, 0, NULL, 0, "m",
      "This body's particle diameter (0: [simulation] spacing). Multi-resolution scenes use it."},
+    {"refine", MPS_PARAM_INT, "1", 1, 16, 0, NULL, 0, NULL,
+     "This body's particle diameter as [simulation] spacing / refine, so that a locally refined body follows "
+     "the scene's resolution when spacing is changed (e.g. by --set). Not with spacing."},
     {0}};
 
 const mps_param mps_schema_group[] = {

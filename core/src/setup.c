@@ -246,6 +246,20 @@ static mps_status read_simulation(mps_core *c)
     return MPS_OK;
 }
 
+/* A body's diameter: its own spacing, or the scene's divided by refine (a locally refined fluid
+ * block that follows --set simulation.spacing). */
+static mps_status body_spacing(mps_core *c, const mps_section *s, mps_real *sp)
+{
+    mps_real own = mps_param_real(s, "spacing");
+    long refine = mps_param_int(s, "refine");
+    if (own > 0 && mps_param_given(s, "refine"))
+        return mps_section_error(&c->err, MPS_ERR_INPUT, s, "refine",
+                                 "is given together with spacing = %g m: set one of them (refine = %ld means spacing %g m)",
+                                 own, refine, c->d0 / (mps_real)refine);
+    *sp = own > 0 ? own : c->d0 / (mps_real)refine;
+    return MPS_OK;
+}
+
 static mps_status collect_bodies(mps_core *c)
 {
     static const mps_role roles[] = {MPS_ROLE_FLUID, MPS_ROLE_WALL, MPS_ROLE_SOLID}; /* choice order */
@@ -257,10 +271,13 @@ static mps_status collect_bodies(mps_core *c)
         if (!a)
             return mps_err_set(&c->err, MPS_ERR_INTERNAL, "out of memory");
         c->bodies = a;
-        mps_real sp = mps_param_real(c->secs[i], "spacing");
+        mps_real sp = c->d0;
+        mps_status st = body_spacing(c, c->secs[i], &sp);
+        if (st != MPS_OK)
+            return st;
         c->bodies[c->nbodies++] = (mps_body_info){.name = mps_strdup(name + 5), .sec = c->secs[i],
                                                   .role = roles[mps_param_choice(c->secs[i], "role")],
-                                                  .spacing = sp > 0 ? sp : c->d0};
+                                                  .spacing = sp};
     }
     if (c->nbodies == 0)
         return mps_err_set(&c->err, MPS_ERR_INPUT, "%s: the scene has no [body.NAME] section: nothing to simulate",

@@ -18,7 +18,7 @@ CASES = {
     "probe": ({"elastic_wedge": ["probe.p_a.at=10,0"],
                "panel_sg": ["probe.p_p3.at=10,0"],
                "panel_gm100": ["probe.p_p3.at=10,0"]}, r"outside the domain", False),
-    "rest": ({"elastic_wedge": ["body.water.velocity=0,0", "body.tank.velocity=0,0"],
+    "rest": ({"elastic_wedge": ["body.water.velocity=0,0", "body.keel_water.velocity=0,0", "body.tank.velocity=0,0"],
               "panel_sg": ["body.water.velocity=0,0", "body.tank.velocity=0,0"],
               "panel_gm100": ["body.water.velocity=0,0", "body.tank.velocity=0,0"]},
              r"nothing sets this scene in motion", False),

@@ -19,6 +19,14 @@ foreach cpl : ['pressure_gradient', 'pressure_integration']
             meson.current_build_dir() / 'wedge_' + cpl] + wedge_small + ['--set', 'coupling.type=' + cpl],
     depends : wedge_deps, suite : 'scene', timeout : 120)
 endforeach
+# The same with the fluid under the keel twice as fine (configs/elastic_wedge.ini's
+# [body.keel_water] refine = 2: a fluid-fluid resolution interface under impact);
+# check_wedge.py's coarse tolerances, unchanged (the refined keel pressure is nearer
+# Wagner's, docs/validation-wedge.md).
+test('wedge_coarse_refined_keel', python3,
+  args : [files('check_wedge.py'), mpsfsi_exe, wedge_cfg / 'elastic_wedge.ini',
+          meson.current_build_dir() / 'wedge_refined'] + wedge_small + ['--set', 'body.keel_water.refine=2'],
+  depends : wedge_deps, suite : 'scene', timeout : 120)
 
 # The panel tests' tank: 1.6 m x 0.4 m at delta/d0 = 2 (coarse). At 4 m/s and
 # delta/d0 = 2 the force on the SG panel over 1-6 ms in this tank is within 3%

@@ -82,6 +82,9 @@ class Scene:
         self.d0 = float(cp.get("simulation", "spacing"))
         self.V = vec(cp, "body.water", "velocity")[1]
         self.V_tank = vec(cp, "body.tank", "velocity")[1]
+        # every fluid body (the water and an optional refined block under the keel) enters at V
+        self.V_fluid = {sec: vec(cp, sec, "velocity")[1] for sec in cp.sections()
+                        if sec.startswith("body.") and cp.get(sec, "role").split()[0] == "fluid"}
         self.rho = float(cp.get("body.water", "rho"))
 
     def cdot(self):
@@ -308,9 +311,10 @@ def check_common(outdir, scene, gap_limit=1.5, gap_after=0.0, gap_x_min=-math.in
         fail("summary status %s" % summ.get("status"))
     if abs(summ["simulated_time"] - summ["end_time"]) > 1e-9 * max(1.0, summ["end_time"]):
         fail("run stopped at t = %g s before end_time %g s" % (summ["simulated_time"], summ["end_time"]))
-    if scene.V != scene.V_tank:
-        fail("[body.water] velocity (%g) and [body.tank] velocity (%g) differ: the tank must move with the water"
-             % (scene.V, scene.V_tank))
+    for sec, v in scene.V_fluid.items():
+        if v != scene.V_tank:
+            fail("[%s] velocity (%g) and [body.tank] velocity (%g) differ: the tank must move with the water"
+                 % (sec, v, scene.V_tank))
     pr = read_probes(outdir)
     for k, v in pr.items():
         bad = [t for t, y in zip(pr["t"], v) if not math.isfinite(y)]
