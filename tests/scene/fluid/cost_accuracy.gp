@@ -24,11 +24,15 @@ set terminal pngcairo size 1000,650 font ",11"
 set key outside right top
 
 set output img.'/wedge_cost_accuracy.png'
-set title "Elastic wedge at 30 m/s: error against CPU time\n(numbers of docs/validation-wedge.md, not re-run; labels delta/d0)"
+set title "Elastic wedge at 30 m/s: error against CPU time\n(numbers of docs/validation-wedge.md, not re-run; labels: delta/d0 of the solid)"
 set ylabel '|error| [%]'
 w = here.'/wedge_cost_accuracy.dat'
-plot w u 8:(abs($5)) w lp lw 2 pt 7 ps 1.3 t 'd_C(2.2 ms) vs 11.1 mm (Scolan)', \
-     w u 8:(abs($7)) w lp lw 2 pt 5 ps 1.3 t 'keel plateau p_A 0.1-0.4 ms vs 8.0 MPa', \
-     w u 8:(abs($5)):(sprintf('%d', $1)) w labels offset 0,1 font ',9' notitle, \
-     w u 8:(abs($7)):(sprintf('%d', $1)) w labels offset 0,-1 font ',9' notitle, \
+plot w index 0 u 8:(abs($5)) w lp lw 2 pt 7 ps 1.3 lc rgb '#2060c0' t 'd_C(2.2 ms) vs 11.1 mm, one resolution', \
+     w index 0 u 8:(abs($7)) w lp lw 2 pt 5 ps 1.3 lc rgb '#c03020' t 'keel plateau p_A vs 8.0 MPa, one resolution', \
+     w index 1 u 8:(abs($5)) w p pt 6 ps 1.6 lw 2 lc rgb '#2060c0' t 'd_C, water under the keel 2x finer', \
+     w index 1 u 8:(abs($7)) w p pt 4 ps 1.6 lw 2 lc rgb '#c03020' t 'p_A, water under the keel 2x finer', \
+     w index 0 u 8:(abs($5)):(sprintf('%d', $1)) w labels offset 0,1 font ',9' notitle, \
+     w index 0 u 8:(abs($7)):(sprintf('%d', $1)) w labels offset 0,-1 font ',9' notitle, \
+     w index 1 u 8:(abs($5)):(sprintf('%dr', $1)) w labels offset 1.5,0.6 font ',9' notitle, \
+     w index 1 u 8:(abs($7)):(sprintf('%dr', $1)) w labels offset 1.5,-0.6 font ',9' notitle, \
      w u 8:($10 != 0 ? abs($5) : 1/0) w p pt 6 ps 3 lc rgb 'red' t 'run failed (exit 1)'

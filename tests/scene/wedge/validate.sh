@@ -25,6 +25,7 @@
 #   THREADS=N   [simulation] threads (default 1; results do not depend on it).
 #   PNG_DIR     where the figures go (default docs/img of the source tree).
 #   PLOT_ONLY=1 skip the runs, redo summary.json and the figures from OUT.
+#   SCENES=wedge  only the wedge runs and the wedge figures (default: wedge panels).
 # Both couplings run at one resolution of each scene (the default integrator,
 # symplectic, everywhere); pressure_gradient runs every resolution.
 set -eu
@@ -33,6 +34,8 @@ SRC=$(cd "$HERE/../../.." && pwd)
 BUILD=${1:-/work/build-wedge}
 OUT=${2:-/tmp/wedge-validation}
 MODE=${MODE:-full}
+SCENES=${SCENES:-wedge panels}
+has_scene() { case " $SCENES " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
 THREADS=${THREADS:-1}
 PNG_DIR=${PNG_DIR:-$SRC/docs/img}
 EXE=$BUILD/core/mpsfsi
@@ -56,7 +59,12 @@ run wedge_pg_3 "$W" --set simulation.spacing=0.013333333
 run wedge_pg_4 "$W" --set simulation.spacing=0.01
 run wedge_pg_5 "$W" --set simulation.spacing=0.008
 run wedge_pi_4 "$W" --set simulation.spacing=0.01 --set coupling.type=pressure_integration
+# the fluid under the keel twice as fine ([body.keel_water] refine = 2): with the
+# paper's finest solid (delta/d0 = 5) and with a solid at delta/d0 = 10
+run wedge_pg_5_keel2 "$W" --set simulation.spacing=0.008 --set body.keel_water.refine=2
+run wedge_pg_10_keel2 "$W" --set simulation.spacing=0.008 --set body.keel_water.refine=2 --set body.wedge.spacing=0.004
 
+if has_scene panels; then
 # ---- marine panels (paper 3.2) -------------------------------------------
 SG=$SRC/configs/panel_sg.ini
 GM=$SRC/configs/panel_gm100.ini
@@ -84,6 +92,7 @@ run gm_pg_3 "$GM" $GMT
 run gm_pg_4 "$GM" $GMT --set simulation.spacing=0.0035
 # shellcheck disable=SC2086
 run gm_pi_3 "$GM" $GMT --set coupling.type=pressure_integration
+fi
 
 # ---- numbers ----------------------------------------------------------------
 # shellcheck disable=SC2086
@@ -108,11 +117,13 @@ plot "$OUT/ref_y_displacement_analytical.dat" u (\$1*1e3):(\$2*1e3) w l lw 3 lc 
      "$OUT/wedge_pg_3.dat" u 1:"d_c" w l lw 2 t "mpsfsi delta/d0 = 3", \
      "$OUT/wedge_pg_4.dat" u 1:"d_c" w l lw 2 t "mpsfsi delta/d0 = 4", \
      "$OUT/wedge_pg_5.dat" u 1:"d_c" w l lw 2 t "mpsfsi delta/d0 = 5", \
-     "$OUT/wedge_pi_4.dat" u 1:"d_c" w l dt 4 lw 2 t "mpsfsi delta/d0 = 4, pressure_integration"
+     "$OUT/wedge_pi_4.dat" u 1:"d_c" w l dt 4 lw 2 t "mpsfsi delta/d0 = 4, pressure_integration", \
+     "$OUT/wedge_pg_5_keel2.dat" u 1:"d_c" w l dt 5 lw 2 t "mpsfsi delta/d0 = 5, fluid under the keel 2x finer"
 set output "$PNG_DIR/wedge_pA.png"
 set title "Elastic wedge, 30 m/s: keel pressure p_A (delta/d0 = 5)"
 set ylabel "p [MPa]"; set key top right
 plot "$OUT/wedge_pg_5.dat" u 1:"p_a" w l lc rgb "#2060c0" t "mpsfsi pressure_gradient", \
+     "$OUT/wedge_pg_5_keel2.dat" u 1:"p_a" w l lc rgb "#d07020" t "mpsfsi, fluid under the keel 2x finer", \
      "$OUT/ref_pressure_point_A_analytical.dat" u (\$1*1e3):(\$2*10) w l lw 3 lc rgb "black" t "Scolan 2004", \
      "$OUT/ref_pressure_point_A_oger_2010_sph.dat" u (\$1*1e3):(\$2*10) w l dt 2 lc rgb "gray40" t "Oger 2010 SPH", \
      "$OUT/ref_pressure_point_A_khayyer_2018_sph.dat" u (\$1*1e3):(\$2*10) w l dt 3 lc rgb "gray40" t "Khayyer 2018 SPH"
@@ -138,12 +149,17 @@ set ylabel "p [MPa]"
 plot ${pcmds%,}
 EOF
 }
-panel_plot panel_sg "SG panel, 4 m/s" sg4_pg_3 sg4_pg_4 sg4_pi_3
-panel_plot panel_gm100 "GM100 panel, 1 m/s" gm_pg_3 gm_pg_4 gm_pi_3
+if has_scene panels; then
+    panel_plot panel_sg "SG panel, 4 m/s" sg4_pg_3 sg4_pg_4 sg4_pi_3
+    panel_plot panel_gm100 "GM100 panel, 1 m/s" gm_pg_3 gm_pg_4 gm_pi_3
+fi
 
 . "$HERE/snapshot.sh"
 for t in 1.0 1.5 1.9 2.4; do snapshot wedge_pg_5 $t "wedge_snap_${t}ms.png" -0.75 0.75 -0.12 0.3 "Elastic wedge 30 m/s, delta/d0 = 5"; done
-if [ "$MODE" = quick ]; then SGS="2 4 6"; GMS="10 20 30"; else SGS="6 12 18 24"; GMS="35 65"; fi
-for t in $SGS; do snapshot sg4_pg_3 $t "panel_sg_snap_${t}ms.png" -0.55 0.6 -0.1 0.2 "SG panel 4 m/s, delta/d0 = 3"; done
-for t in $GMS; do snapshot gm_pg_3 $t "panel_gm100_snap_${t}ms.png" -0.55 0.6 -0.1 0.2 "GM100 panel 1 m/s, delta/d0 = 3"; done
+for t in 0.3 1.5; do snapshot wedge_pg_5_keel2 $t "wedge_keel2_snap_${t}ms.png" -0.45 0.45 -0.15 0.12 "Elastic wedge 30 m/s, delta/d0 = 5, fluid under the keel 2x finer"; done
+if has_scene panels; then
+    if [ "$MODE" = quick ]; then SGS="2 4 6"; GMS="10 20 30"; else SGS="6 12 18 24"; GMS="35 65"; fi
+    for t in $SGS; do snapshot sg4_pg_3 $t "panel_sg_snap_${t}ms.png" -0.55 0.6 -0.1 0.2 "SG panel 4 m/s, delta/d0 = 3"; done
+    for t in $GMS; do snapshot gm_pg_3 $t "panel_gm100_snap_${t}ms.png" -0.55 0.6 -0.1 0.2 "GM100 panel 1 m/s, delta/d0 = 3"; done
+fi
 echo "figures in $PNG_DIR"
