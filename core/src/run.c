@@ -3,6 +3,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <signal.h>
+#include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -76,9 +78,29 @@ static mps_status core_neighbours(void *ctx, mps_core *c)
     return mps_core_nlist_rebuild(c);
 }
 
+/* Any NaN or infinity among a[0..m): its exponent bits are all set, and only then does
+ * adding one unit of the exponent carry into the sign bit. An OR of these sums
+ * vectorises (SSE2: and, add, or; no branch per value); isfinite per value, after every
+ * hook, was 1.3 % of a Lobovsky step's instructions, all on one thread
+ * (docs/performance-fluid.md, "Seventh round"). */
+static bool any_not_finite(const mps_real *a, size_t m)
+{
+    const uint64_t exp_mask = UINT64_C(0x7ff0000000000000), exp_unit = UINT64_C(0x0010000000000000);
+    uint64_t acc = 0;
+    for (size_t k = 0; k < m; k++) {
+        uint64_t u;
+        memcpy(&u, &a[k], sizeof u);
+        acc |= (u & exp_mask) + exp_unit;
+    }
+    return (acc >> 63) != 0;
+}
+
 static mps_status check_finite(mps_core *c, const char *after)
 {
     mps_pview v = mps_particles_view(c->P);
+    _Static_assert(sizeof(mps_real) == sizeof(uint64_t), "mps_real is a binary64 double");
+    if (!any_not_finite(v.pos, 2 * v.n) && !any_not_finite(v.vel, 2 * v.n))
+        return MPS_OK;
     for (size_t i = 0; i < v.n; i++)
         if (!isfinite(v.pos[2 * i]) || !isfinite(v.pos[2 * i + 1]) || !isfinite(v.vel[2 * i]) ||
             !isfinite(v.vel[2 * i + 1]))

@@ -17,6 +17,14 @@
 /* Loops over fewer items run serially: a parallel region costs more than it
  * saves on small problems, and idle OpenMP threads spin on a loaded machine. */
 #define FMPS_PAR_MIN 4096
+/* BALANCED_ROWS: chunk of the dynamically scheduled loops over particles whose work is
+ * uneven along the index (the pair passes, the gradient, DS, the free-surface flags:
+ * dummies and walls, stored after the fluid, do little or nothing). A static split of
+ * the Lobovsky tank's 9,480 particles gave the first thread 1.6-1.9x the second's
+ * instructions (callgrind, docs/performance-fluid.md, "Seventh round"). Every row writes
+ * only its own outputs, so which thread takes a chunk changes no bit; 128 rows keep the
+ * ~75 chunk grabs per loop far below the loop's cost and the rows of a chunk compact. */
+#define FMPS_ROW_CHUNK 128
 
 enum fmps_source { FMPS_SOURCE_STANDARD = 0, FMPS_SOURCE_HS = 1 };
 enum fmps_laplacian { FMPS_LAP_STANDARD = 0, FMPS_LAP_HL = 1 };

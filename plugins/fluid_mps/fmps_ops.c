@@ -422,7 +422,7 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
         want |= SUM_MR;
     else if (o->one_diam && o->kernel == MPS_KERNEL_WENDLAND) /* every pair takes its row's constants */
         want |= SUM_UNI;
-#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v->n > FMPS_PAR_MIN) /* BALANCED_ROWS */
     for (size_t i = 0; i < v->n; i++)
         pair_row_of(o, v, out, i, want);
 }

@@ -421,33 +421,55 @@ static mps_status fmps_solve(void *ctx, mps_core *core)
 
 /* ---- CORRECT -------------------------------------------------------------------- */
 /* A fluid particle within half a pair diameter of a dummy particle has gone
- * through the wall layer in front of it. */
-static mps_status check_crossing(fmps_ctx *c, mps_core *core, const fmps_view *v)
+ * through the wall layer in front of it. What is wrong with particle i, if anything:
+ * CROSS_NONE, CROSS_JUMP (moved more than 1.5 diameters in the step) or CROSS_WALL;
+ * *dist is the jump or the distance to the dummy. */
+enum { CROSS_NONE = 0, CROSS_JUMP = 1, CROSS_WALL = 2 };
+static int crossing_of(const fmps_ctx *c, const fmps_view *v, size_t i, mps_real *dist)
 {
     const mps_index *st = v->nl->start, *ix = v->nl->idx;
-    for (size_t i = 0; i < v->n; i++) {
-        if (v->role[i] != MPS_ROLE_FLUID)
+    mps_real mx = v->pos[2 * i] - c->pos_k[2 * i], my = v->pos[2 * i + 1] - c->pos_k[2 * i + 1];
+    if (mx * mx + my * my > 2.25 * v->diam[i] * v->diam[i]) {
+        *dist = sqrt(mx * mx + my * my);
+        return CROSS_JUMP;
+    }
+    for (mps_index k = st[i]; k < st[i + 1]; k++) {
+        size_t j = (size_t)ix[k];
+        if (v->role[j] != MPS_ROLE_DUMMY)
             continue;
-        mps_real mx = v->pos[2 * i] - c->pos_k[2 * i], my = v->pos[2 * i + 1] - c->pos_k[2 * i + 1];
-        if (mx * mx + my * my > 2.25 * v->diam[i] * v->diam[i])
-            return mps_core_fail_particle(core, (mps_index)i,
-                                          "fluid particle moved %.3g m in one step (more than 1.5 diameters): "
-                                          "it may pass through a wall. Lower [fluid] courant or [simulation] dt_max",
-                                          sqrt(mx * mx + my * my));
-        for (mps_index k = st[i]; k < st[i + 1]; k++) {
-            size_t j = (size_t)ix[k];
-            if (v->role[j] != MPS_ROLE_DUMMY)
-                continue;
-            mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
-            mps_real h = 0.5 * fmps_dij(v, i, j);
-            if (dx * dx + dy * dy < h * h)
-                return mps_core_fail_particle(core, (mps_index)i,
-                                              "fluid particle went through the wall (it is %.3g m from a dummy "
-                                              "particle, behind the wall layer)",
-                                              sqrt(dx * dx + dy * dy));
+        mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+        mps_real h = 0.5 * fmps_dij(v, i, j);
+        if (dx * dx + dy * dy < h * h) {
+            *dist = sqrt(dx * dx + dy * dy);
+            return CROSS_WALL;
         }
     }
-    return MPS_OK;
+    return CROSS_NONE;
+}
+
+/* The first (lowest-index) fluid particle that crossed, found by all threads (a min
+ * reduction: the same particle as a serial scan, for any thread count), then reported. */
+static mps_status check_crossing(fmps_ctx *c, mps_core *core, const fmps_view *v)
+{
+    size_t first = v->n;
+#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) reduction(min : first) if (v->n > FMPS_PAR_MIN)
+    for (size_t i = 0; i < v->n; i++) {
+        mps_real d;
+        if (v->role[i] == MPS_ROLE_FLUID && i < first && crossing_of(c, v, i, &d) != CROSS_NONE)
+            first = i;
+    }
+    if (first == v->n)
+        return MPS_OK;
+    mps_real d = 0.0;
+    if (crossing_of(c, v, first, &d) == CROSS_JUMP)
+        return mps_core_fail_particle(core, (mps_index)first,
+                                      "fluid particle moved %.3g m in one step (more than 1.5 diameters): "
+                                      "it may pass through a wall. Lower [fluid] courant or [simulation] dt_max",
+                                      d);
+    return mps_core_fail_particle(core, (mps_index)first,
+                                  "fluid particle went through the wall (it is %.3g m from a dummy "
+                                  "particle, behind the wall layer)",
+                                  d);
 }
 
 static mps_status fmps_correct(void *ctx, mps_core *core)
@@ -462,7 +484,7 @@ static mps_status fmps_correct(void *ctx, mps_core *core)
     if (c->pair_step == mps_core_step(core) && memcmp(c->pair_pos, v.pos, 2 * v.n * sizeof(mps_real)) == 0)
         v.grad_w = c->pair_w;
     /* Pressure correction: all increments first (they depend on positions), then the update. */
-#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
+#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v.n > FMPS_PAR_MIN) /* BALANCED_ROWS */
     for (size_t i = 0; i < v.n; i++) {
         du[2 * i] = du[2 * i + 1] = 0.0;
         if (v.role[i] != MPS_ROLE_FLUID)
@@ -478,7 +500,7 @@ static mps_status fmps_correct(void *ctx, mps_core *core)
     /* DS (Eq. 7) on the tentative end-of-step positions r*: pairs that would end
      * closer than d_ij are pushed apart within this step. */
     if (c->o.ds) {
-#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
+#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v.n > FMPS_PAR_MIN) /* BALANCED_ROWS */
         for (size_t i = 0; i < v.n; i++) {
             du[2 * i] = du[2 * i + 1] = 0.0;
             if (v.role[i] == MPS_ROLE_FLUID)

@@ -266,7 +266,7 @@ static bool near_solid(const fmps_opts *o, const fmps_view *v, size_t i)
  * by detach_isolated(). */
 static void flag_free_surface(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, int32_t *fs)
 {
-#pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
+#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v->n > FMPS_PAR_MIN) /* BALANCED_ROWS */
     for (size_t i = 0; i < v->n; i++) {
         fs[i] = 0;
         if (!fmps_carries_pressure(v->role[i]) || in->nd[i] >= o->beta_fs * o->n0)
