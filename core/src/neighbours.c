@@ -246,8 +246,50 @@ static mps_status ensure_lists(mps_nlist *nl, size_t n, size_t total, mps_err *e
 
 /* One pass: each thread scans a static contiguous range of particles into its
  * own buffer; the buffers are then concatenated in thread order, which is
- * particle order, so the result does not depend on the thread count. */
+ * particle order, so the result does not depend on the thread count (nor on where
+ * the ranges are cut). */
 #define MPS_MAX_THREADS 256
+
+/* First particle of thread t's range. BALANCED_SCAN: the ranges hold equal shares of the
+ * last build's list entries (the lists change little from step to step) instead of equal
+ * particle counts: on the Lobovsky tank the second half of the particles holds the walls
+ * and dummies with their shorter lists, and an even count split gave the first thread 1.3x
+ * the second's scan (docs/performance-fluid.md, "Seventh round"). */
+static size_t range_start(const mps_nlist *nl, size_t n, size_t t, size_t nt)
+{
+    if (t == 0 || !nl->start || nl->n != n || nl->start[n] <= 0)
+        return n * t / nt;
+    if (t >= nt)
+        return n;
+    mps_index goal = (mps_index)((double)nl->start[n] * (double)t / (double)nt);
+    size_t lo = 0, hi = n; /* the first i with start[i] >= goal */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (nl->start[mid] < goal)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* After the scans: the total, the list arrays and the start offsets (one thread). */
+static mps_status concat_prepare(mps_nlist *nl, const buf *bufs, int nthreads, const mps_index *count, size_t n,
+                                 mps_err *e)
+{
+    size_t total = 0;
+    for (int t = 0; t < nthreads; t++) {
+        total += bufs[t].n;
+        if (bufs[t].oom)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
+    }
+    MPS_TRY(ensure_lists(nl, n, total, e));
+    nl->start[0] = 0;
+    for (size_t i = 0; i < n; i++)
+        nl->start[i + 1] = nl->start[i] + count[i];
+    return MPS_OK;
+}
+
 static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, const mps_real *pos,
                              const mps_real *radius, mps_real rg, size_t n, mps_err *e)
 {
@@ -257,6 +299,7 @@ static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, cons
     if (!count)
         return mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
     int nthreads = 1;
+    mps_status st = MPS_OK;
     /* The last build's total (the lists change little from step to step): each buffer starts at
      * its share of it plus 15 %, so that it is not regrown (and copied) while scanning. */
     size_t last_total = nl->start && nl->n == n ? (size_t)nl->start[n] : 0;
@@ -271,33 +314,23 @@ static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, cons
 #endif
         if (nt > MPS_MAX_THREADS)
             nt = MPS_MAX_THREADS;
-#pragma omp single
-        nthreads = nt;
         if (t < nt) {
-            size_t a = n * (size_t)t / (size_t)nt, b = n * (size_t)(t + 1) / (size_t)nt;
+            size_t a = range_start(nl, n, (size_t)t, (size_t)nt), b = range_start(nl, n, (size_t)t + 1, (size_t)nt);
             lo[t] = a;
-            if (n > 0)
-                buf_reserve(&bufs[t], last_total * (b - a) / n * 115 / 100 + 4096);
+            if (last_total > 0) /* the same range's entries in the last build */
+                buf_reserve(&bufs[t], (size_t)(nl->start[b] - nl->start[a]) * 115 / 100 + 4096);
             for (size_t i = a; i < b; i++)
                 count[i] = scan(g, s, pos, radius, rg, i, &bufs[t]);
         }
-    }
-    mps_status st = MPS_OK;
-    size_t total = 0;
-    for (int t = 0; t < nthreads; t++) {
-        total += bufs[t].n;
-        if (bufs[t].oom)
-            st = mps_err_set(e, MPS_ERR_INTERNAL, "out of memory in neighbour search");
-    }
-    if (st == MPS_OK)
-        st = ensure_lists(nl, n, total, e);
-    if (st == MPS_OK) {
-        nl->start[0] = 0;
-        for (size_t i = 0; i < n; i++)
-            nl->start[i + 1] = nl->start[i] + count[i];
-        for (int t = 0; t < nthreads; t++)
-            if (bufs[t].n)
-                memcpy(nl->idx + nl->start[lo[t]], bufs[t].v, bufs[t].n * sizeof(mps_index));
+#pragma omp barrier
+#pragma omp single
+        {
+            nthreads = nt;
+            st = concat_prepare(nl, bufs, nt, count, n, e);
+        }
+        /* each thread copies its own buffer (after the single's barrier) */
+        if (t < nt && st == MPS_OK && bufs[t].n)
+            memcpy(nl->idx + nl->start[lo[t]], bufs[t].v, bufs[t].n * sizeof(mps_index));
     }
     for (int t = 0; t < nthreads; t++)
         mps_free(bufs[t].v);
