@@ -319,10 +319,14 @@ static mps_status fmps_predict(void *ctx, mps_core *core)
         at_k.dndt = c->dndt_k;
     }
     fmps_pair_sums(&c->o, &v, &at_k);
-    fmps_advance_predictor(&v, dt, c->work2);
+    /* u* = u^k + dt (nu lap u + f) (fmps_advance_predictor's operations), then r* = r^k +
+     * dt u*: per particle, so one loop (one fork and join fewer: "Seventh round"). */
+    const mps_real *lapu = c->work2;
 #pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v.n; i++)
         if (v.role[i] == MPS_ROLE_FLUID) {
+            v.vel[2 * i] += dt * (lapu[2 * i] + v.acc[2 * i]);
+            v.vel[2 * i + 1] += dt * (lapu[2 * i + 1] + v.acc[2 * i + 1]);
             v.pos[2 * i] += dt * v.vel[2 * i];
             v.pos[2 * i + 1] += dt * v.vel[2 * i + 1];
         }
@@ -447,17 +451,11 @@ static int crossing_of(const fmps_ctx *c, const fmps_view *v, size_t i, mps_real
     return CROSS_NONE;
 }
 
-/* The first (lowest-index) fluid particle that crossed, found by all threads (a min
- * reduction: the same particle as a serial scan, for any thread count), then reported. */
-static mps_status check_crossing(fmps_ctx *c, mps_core *core, const fmps_view *v)
+/* Report the crossing of particle `first` (v->n: none), the lowest-index fluid particle
+ * that crossed: the scan in fmps_correct's region is a min reduction, so it is the
+ * particle a serial scan would find, for any thread count. */
+static mps_status report_crossing(fmps_ctx *c, mps_core *core, const fmps_view *v, size_t first)
 {
-    size_t first = v->n;
-#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) reduction(min : first) if (v->n > FMPS_PAR_MIN)
-    for (size_t i = 0; i < v->n; i++) {
-        mps_real d;
-        if (v->role[i] == MPS_ROLE_FLUID && i < first && crossing_of(c, v, i, &d) != CROSS_NONE)
-            first = i;
-    }
     if (first == v->n)
         return MPS_OK;
     mps_real d = 0.0;
@@ -472,6 +470,53 @@ static mps_status check_crossing(fmps_ctx *c, mps_core *core, const fmps_view *v
                                   d);
 }
 
+/* The loops of CORRECT, orphaned into its one parallel region (CORRECT_REGION). */
+/* du = -dt/rho grad p for the fluid (0 elsewhere). */
+static void correct_gradient(const fmps_ctx *c, const fmps_view *v, const mps_real *p, mps_real dt, mps_real *du)
+{
+#pragma omp for schedule(dynamic, FMPS_ROW_CHUNK) /* BALANCED_ROWS */
+    for (size_t i = 0; i < v->n; i++) {
+        du[2 * i] = du[2 * i + 1] = 0.0;
+        if (v->role[i] != MPS_ROLE_FLUID)
+            continue;
+        mps_real g[2];
+        fmps_grad_p(&c->o, v, p, i, g);
+        mps_real rho_i = v->mass[i] / (v->diam[i] * v->diam[i]);
+        du[2 * i] = -dt / rho_i * g[0];
+        du[2 * i + 1] = -dt / rho_i * g[1];
+    }
+}
+
+/* du of DS (Eq. 7) on the tentative end-of-step positions r*. */
+static void correct_ds(const fmps_ctx *c, const fmps_view *v, mps_real dt, mps_real *du)
+{
+#pragma omp for schedule(dynamic, FMPS_ROW_CHUNK) /* BALANCED_ROWS */
+    for (size_t i = 0; i < v->n; i++) {
+        du[2 * i] = du[2 * i + 1] = 0.0;
+        if (v->role[i] == MPS_ROLE_FLUID)
+            fmps_ds_dvel(&c->o, v, c->pos_k, dt, i, &du[2 * i]);
+    }
+}
+
+/* u += du, r += dt du for the fluid (fmps_apply_increment's operations); with move_walls
+ * also the prescribed motion of walls and dummies (no-op at rest): other particles than
+ * the fluid's, so one loop does both. */
+static void correct_update(const fmps_view *v, const mps_real *du, mps_real dt, bool move_walls)
+{
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < v->n; i++) {
+        if (v->role[i] == MPS_ROLE_FLUID) {
+            v->vel[2 * i] += du[2 * i];
+            v->vel[2 * i + 1] += du[2 * i + 1];
+            v->pos[2 * i] += dt * du[2 * i];
+            v->pos[2 * i + 1] += dt * du[2 * i + 1];
+        } else if (move_walls && (v->role[i] == MPS_ROLE_WALL || v->role[i] == MPS_ROLE_DUMMY)) {
+            v->pos[2 * i] += dt * v->vel[2 * i];
+            v->pos[2 * i + 1] += dt * v->vel[2 * i + 1];
+        }
+    }
+}
+
 static mps_status fmps_correct(void *ctx, mps_core *core)
 {
     fmps_ctx *c = ctx;
@@ -481,40 +526,34 @@ static mps_status fmps_correct(void *ctx, mps_core *core)
     /* The gradient reuses the kernel weights of ppe_assemble if no particle has moved since
      * (a plugin between PRESSURE and CORRECT could move them: the memcmp costs 0.3 % of the
      * gradient pass's instructions). */
+    fmps_view vg = v; /* the gradient's view */
     if (c->pair_step == mps_core_step(core) && memcmp(c->pair_pos, v.pos, 2 * v.n * sizeof(mps_real)) == 0)
-        v.grad_w = c->pair_w;
-    /* Pressure correction: all increments first (they depend on positions), then the update. */
-#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v.n > FMPS_PAR_MIN) /* BALANCED_ROWS */
-    for (size_t i = 0; i < v.n; i++) {
-        du[2 * i] = du[2 * i + 1] = 0.0;
-        if (v.role[i] != MPS_ROLE_FLUID)
-            continue;
-        mps_real g[2];
-        fmps_grad_p(&c->o, &v, p, i, g);
-        mps_real rho_i = v.mass[i] / (v.diam[i] * v.diam[i]);
-        du[2 * i] = -dt / rho_i * g[0];
-        du[2 * i + 1] = -dt / rho_i * g[1];
-    }
-    fmps_apply_increment(&v, du, dt);
-    v.grad_w = NULL; /* the positions have moved */
-    /* DS (Eq. 7) on the tentative end-of-step positions r*: pairs that would end
-     * closer than d_ij are pushed apart within this step. */
-    if (c->o.ds) {
-#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v.n > FMPS_PAR_MIN) /* BALANCED_ROWS */
+        vg.grad_w = c->pair_w;
+    /* CORRECT_REGION: one parallel region for the stage, its loops separated by the
+     * worksharing loops' barriers (a fork and a join per loop cost two synchronisations of
+     * a few microseconds each on this VM: docs/performance-fluid.md, "Seventh round").
+     * Pressure correction: all increments first (they depend on positions), then the
+     * update; DS (Eq. 7) on the tentative end-of-step positions r*: pairs that would end
+     * closer than d_ij are pushed apart within this step; the walls' prescribed motion
+     * with the last update; then the wall-crossing scan (a min reduction). */
+    size_t first = v.n;
+    bool ds = c->o.ds;
+#pragma omp parallel if (v.n > FMPS_PAR_MIN)
+    {
+        correct_gradient(c, &vg, p, dt, du);
+        correct_update(&v, du, dt, !ds);
+        if (ds) {
+            correct_ds(c, &v, dt, du);
+            correct_update(&v, du, dt, true);
+        }
+#pragma omp for schedule(dynamic, FMPS_ROW_CHUNK) reduction(min : first) /* BALANCED_ROWS */
         for (size_t i = 0; i < v.n; i++) {
-            du[2 * i] = du[2 * i + 1] = 0.0;
-            if (v.role[i] == MPS_ROLE_FLUID)
-                fmps_ds_dvel(&c->o, &v, c->pos_k, dt, i, &du[2 * i]);
+            mps_real d;
+            if (v.role[i] == MPS_ROLE_FLUID && i < first && crossing_of(c, &v, i, &d) != CROSS_NONE)
+                first = i;
         }
-        fmps_apply_increment(&v, du, dt);
     }
-#pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
-    for (size_t i = 0; i < v.n; i++)
-        if (v.role[i] == MPS_ROLE_WALL || v.role[i] == MPS_ROLE_DUMMY) {
-            v.pos[2 * i] += dt * v.vel[2 * i]; /* prescribed moving wall (no-op at rest) */
-            v.pos[2 * i + 1] += dt * v.vel[2 * i + 1];
-        }
-    return check_crossing(c, core, &v);
+    return report_crossing(c, core, &v, first);
 }
 
 /* ---- checkpoint ------------------------------------------------------------------ */
