@@ -17,14 +17,6 @@
 /* Loops over fewer items run serially: a parallel region costs more than it
  * saves on small problems, and idle OpenMP threads spin on a loaded machine. */
 #define FMPS_PAR_MIN 4096
-/* BALANCED_ROWS: chunk of the dynamically scheduled loops over particles whose work is
- * uneven along the index (the pair passes, the gradient, DS, the free-surface flags:
- * dummies and walls, stored after the fluid, do little or nothing). A static split of
- * the Lobovsky tank's 9,480 particles gave the first thread 1.6-1.9x the second's
- * instructions (callgrind, docs/performance-fluid.md, "Seventh round"). Every row writes
- * only its own outputs, so which thread takes a chunk changes no bit; 128 rows keep the
- * ~75 chunk grabs per loop far below the loop's cost and the rows of a chunk compact. */
-#define FMPS_ROW_CHUNK 128
 
 enum fmps_source { FMPS_SOURCE_STANDARD = 0, FMPS_SOURCE_HS = 1 };
 enum fmps_laplacian { FMPS_LAP_STANDARD = 0, FMPS_LAP_HL = 1 };
@@ -104,6 +96,17 @@ typedef struct fmps_view {
      * positions and lists; the GC gradient then skips the distance and the kernel. */
     const mps_real *grad_w;
 } fmps_view;
+
+/* BALANCED_ROWS: the rows [lo, hi) of the calling thread of a parallel region in the loops
+ * over particles whose work is uneven along the index (the pair passes, the free-surface
+ * flags, the GC gradient, DS): contiguous ranges holding equal numbers of fluid particles.
+ * An even split of the index range gave the first thread 1.6-2.0x the second's work there
+ * (the walls and dummies, stored after the fluid, do little or nothing); chunks dealt
+ * round-robin or dynamically balanced the work too but were slower over the full Lobovsky
+ * run: the later stages read each row's results on another thread (docs/performance-
+ * fluid.md, "Seventh round"). Every row writes only its own outputs, so the split changes
+ * no bit. Called outside a parallel region: all rows. */
+void fmps_thread_rows(const fmps_view *v, size_t *lo, size_t *hi);
 
 /* ---- kernel helpers (fmps_ops.c) ------------------------------------------ */
 mps_status fmps_opts_lattice(fmps_opts *o, mps_err *e); /* fills n0, n0_count, lap_k1 */

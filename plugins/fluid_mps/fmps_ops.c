@@ -9,6 +9,8 @@
  * own particle's entries: the results do not depend on the thread count. */
 #include <math.h>
 
+#include <omp.h>
+
 #include "fmps.h"
 
 #define FMPS_DIM 2.0
@@ -422,9 +424,43 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
         want |= SUM_MR;
     else if (o->one_diam && o->kernel == MPS_KERNEL_WENDLAND) /* every pair takes its row's constants */
         want |= SUM_UNI;
-#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v->n > FMPS_PAR_MIN) /* BALANCED_ROWS */
+#pragma omp parallel if (v->n > FMPS_PAR_MIN)
+    {
+        size_t lo, hi;
+        fmps_thread_rows(v, &lo, &hi); /* BALANCED_ROWS */
+        for (size_t i = lo; i < hi; i++)
+            pair_row_of(o, v, out, i, want);
+    }
+}
+
+/* The index of the k-th fluid particle (k < the fluid count). */
+static size_t kth_fluid(const fmps_view *v, size_t k)
+{
+    size_t seen = 0;
     for (size_t i = 0; i < v->n; i++)
-        pair_row_of(o, v, out, i, want);
+        if (v->role[i] == MPS_ROLE_FLUID && seen++ == k)
+            return i;
+    return v->n;
+}
+
+void fmps_thread_rows(const fmps_view *v, size_t *lo, size_t *hi)
+{
+    size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads(), nf = 0;
+    *lo = 0;
+    *hi = v->n;
+    if (nt <= 1)
+        return;
+    for (size_t i = 0; i < v->n; i++)
+        nf += v->role[i] == MPS_ROLE_FLUID;
+    if (nf < nt) { /* no fluid to share: even index ranges */
+        *lo = v->n * t / nt;
+        *hi = v->n * (t + 1) / nt;
+        return;
+    }
+    if (t > 0)
+        *lo = kth_fluid(v, nf * t / nt);
+    if (t + 1 < nt)
+        *hi = kth_fluid(v, nf * (t + 1) / nt);
 }
 
 /* Standard MPS gradient: (D/n0) sum (p_j - p_hat) r_ij w / r^2, p_hat = min p over i and its

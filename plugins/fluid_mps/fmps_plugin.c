@@ -471,11 +471,12 @@ static mps_status report_crossing(fmps_ctx *c, mps_core *core, const fmps_view *
 }
 
 /* The loops of CORRECT, orphaned into its one parallel region (CORRECT_REGION). */
-/* du = -dt/rho grad p for the fluid (0 elsewhere). */
+/* du = -dt/rho grad p for the fluid (0 elsewhere); ends with a barrier. */
 static void correct_gradient(const fmps_ctx *c, const fmps_view *v, const mps_real *p, mps_real dt, mps_real *du)
 {
-#pragma omp for schedule(dynamic, FMPS_ROW_CHUNK) /* BALANCED_ROWS */
-    for (size_t i = 0; i < v->n; i++) {
+    size_t lo, hi;
+    fmps_thread_rows(v, &lo, &hi); /* BALANCED_ROWS */
+    for (size_t i = lo; i < hi; i++) {
         du[2 * i] = du[2 * i + 1] = 0.0;
         if (v->role[i] != MPS_ROLE_FLUID)
             continue;
@@ -485,17 +486,20 @@ static void correct_gradient(const fmps_ctx *c, const fmps_view *v, const mps_re
         du[2 * i] = -dt / rho_i * g[0];
         du[2 * i + 1] = -dt / rho_i * g[1];
     }
+#pragma omp barrier
 }
 
-/* du of DS (Eq. 7) on the tentative end-of-step positions r*. */
+/* du of DS (Eq. 7) on the tentative end-of-step positions r*; ends with a barrier. */
 static void correct_ds(const fmps_ctx *c, const fmps_view *v, mps_real dt, mps_real *du)
 {
-#pragma omp for schedule(dynamic, FMPS_ROW_CHUNK) /* BALANCED_ROWS */
-    for (size_t i = 0; i < v->n; i++) {
+    size_t lo, hi;
+    fmps_thread_rows(v, &lo, &hi); /* BALANCED_ROWS */
+    for (size_t i = lo; i < hi; i++) {
         du[2 * i] = du[2 * i + 1] = 0.0;
         if (v->role[i] == MPS_ROLE_FLUID)
             fmps_ds_dvel(&c->o, v, c->pos_k, dt, i, &du[2 * i]);
     }
+#pragma omp barrier
 }
 
 /* u += du, r += dt du for the fluid (fmps_apply_increment's operations); with move_walls
@@ -546,7 +550,7 @@ static mps_status fmps_correct(void *ctx, mps_core *core)
             correct_ds(c, &v, dt, du);
             correct_update(&v, du, dt, true);
         }
-#pragma omp for schedule(dynamic, FMPS_ROW_CHUNK) reduction(min : first) /* BALANCED_ROWS */
+#pragma omp for schedule(static) reduction(min : first)
         for (size_t i = 0; i < v.n; i++) {
             mps_real d;
             if (v.role[i] == MPS_ROLE_FLUID && i < first && crossing_of(c, &v, i, &d) != CROSS_NONE)

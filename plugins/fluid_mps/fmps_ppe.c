@@ -266,18 +266,22 @@ static bool near_solid(const fmps_opts *o, const fmps_view *v, size_t i)
  * by detach_isolated(). */
 static void flag_free_surface(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, int32_t *fs)
 {
-#pragma omp parallel for schedule(dynamic, FMPS_ROW_CHUNK) if (v->n > FMPS_PAR_MIN) /* BALANCED_ROWS */
-    for (size_t i = 0; i < v->n; i++) {
-        fs[i] = 0;
-        if (!fmps_carries_pressure(v->role[i]) || in->nd[i] >= o->beta_fs * o->n0)
-            continue;
-        if (o->fs_aux == FMPS_FS_SCAN && !near_solid(o, v, i))
-            fs[i] = in->count[i] < FMPS_FS_SPARSE * o->n0_count ||
-                    (in->count[i] < FMPS_FS_DENSE * o->n0_count && surface_by_scan(o, v, in, i));
-        else if (o->fs_aux != FMPS_FS_NONE)
-            fs[i] = o->fs_count_ratio <= 0.0 || in->count[i] < o->fs_count_ratio * o->n0_count;
-        else
-            fs[i] = 1;
+#pragma omp parallel if (v->n > FMPS_PAR_MIN)
+    {
+        size_t lo, hi;
+        fmps_thread_rows(v, &lo, &hi); /* BALANCED_ROWS */
+        for (size_t i = lo; i < hi; i++) {
+            fs[i] = 0;
+            if (!fmps_carries_pressure(v->role[i]) || in->nd[i] >= o->beta_fs * o->n0)
+                continue;
+            if (o->fs_aux == FMPS_FS_SCAN && !near_solid(o, v, i))
+                fs[i] = in->count[i] < FMPS_FS_SPARSE * o->n0_count ||
+                        (in->count[i] < FMPS_FS_DENSE * o->n0_count && surface_by_scan(o, v, in, i));
+            else if (o->fs_aux != FMPS_FS_NONE)
+                fs[i] = o->fs_count_ratio <= 0.0 || in->count[i] < o->fs_count_ratio * o->n0_count;
+            else
+                fs[i] = 1;
+        }
     }
 }
 
