@@ -97,6 +97,17 @@ typedef struct fmps_view {
     const mps_real *grad_w;
 } fmps_view;
 
+/* BALANCED_ROWS: the rows [lo, hi) of the calling thread of a parallel region in the loops
+ * over particles whose work is uneven along the index (the pair passes, the free-surface
+ * flags, the GC gradient, DS): contiguous ranges holding equal numbers of fluid particles.
+ * An even split of the index range gave the first thread 1.6-2.0x the second's work there
+ * (the walls and dummies, stored after the fluid, do little or nothing); chunks dealt
+ * round-robin or dynamically balanced the work too but were slower over the full Lobovsky
+ * run: the later stages read each row's results on another thread (docs/performance-
+ * fluid.md, "Seventh round"). Every row writes only its own outputs, so the split changes
+ * no bit. Called outside a parallel region: all rows. */
+void fmps_thread_rows(const fmps_view *v, size_t *lo, size_t *hi);
+
 /* ---- kernel helpers (fmps_ops.c) ------------------------------------------ */
 mps_status fmps_opts_lattice(fmps_opts *o, mps_err *e); /* fills n0, n0_count, lap_k1 */
 /* Multi-resolution constants from the scene's diameters (dummies included): mr_vref2 = d_min^2,
