@@ -95,6 +95,9 @@ typedef struct fmps_view {
     /* Optional (NULL: computed per pair): fmps_sums.grad_w formed at exactly these
      * positions and lists; the GC gradient then skips the distance and the kernel. */
     const mps_real *grad_w;
+    /* The fluid block [fluid_begin, fluid_end) (the core stores roles in contiguous blocks,
+     * fluid first; particles.h); an empty block (e.g. a unit test's cloud): even splits. */
+    size_t fluid_begin, fluid_end;
 } fmps_view;
 
 /* BALANCED_ROWS: the rows [lo, hi) of the calling thread of a parallel region in the loops
@@ -179,6 +182,20 @@ void fmps_ds_dvel(const fmps_opts *o, const fmps_view *v, const mps_real *pos_k,
                   size_t i, mps_real du[2]);
 /* u += du, r += dt du for fluid particles. */
 void fmps_apply_increment(const fmps_view *v, const mps_real *du, mps_real dt);
+/* The per-particle operations of fmps_apply_increment and fmps_advance_predictor, for the
+ * loops that fuse them with other per-particle work (fmps_plugin.c). */
+static inline void fmps_increment_particle(const fmps_view *v, const mps_real *du, mps_real dt, size_t i)
+{
+    v->vel[2 * i] += du[2 * i];
+    v->vel[2 * i + 1] += du[2 * i + 1];
+    v->pos[2 * i] += dt * du[2 * i];
+    v->pos[2 * i + 1] += dt * du[2 * i + 1];
+}
+static inline void fmps_predict_particle(const fmps_view *v, mps_real dt, const mps_real *lapu, size_t i)
+{
+    v->vel[2 * i] += dt * (lapu[2 * i] + v->acc[2 * i]);
+    v->vel[2 * i + 1] += dt * (lapu[2 * i + 1] + v->acc[2 * i + 1]);
+}
 /* Standard MPS collision model: for every pair closer than collision_dist d_ij that
  * approaches, the normal relative velocity is reversed with the coefficient of
  * restitution (walls, dummies and solid particles do not move: the fluid particle takes

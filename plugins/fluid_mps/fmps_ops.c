@@ -162,10 +162,8 @@ void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lap
 {
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v->n; i++) {
-        if (v->role[i] != MPS_ROLE_FLUID)
-            continue;
-        v->vel[2 * i] += dt * (lapu[2 * i] + v->acc[2 * i]);
-        v->vel[2 * i + 1] += dt * (lapu[2 * i + 1] + v->acc[2 * i + 1]);
+        if (v->role[i] == MPS_ROLE_FLUID)
+            fmps_predict_particle(v, dt, lapu, i);
     }
 }
 
@@ -433,34 +431,23 @@ void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out
     }
 }
 
-/* The index of the k-th fluid particle (k < the fluid count). */
-static size_t kth_fluid(const fmps_view *v, size_t k)
-{
-    size_t seen = 0;
-    for (size_t i = 0; i < v->n; i++)
-        if (v->role[i] == MPS_ROLE_FLUID && seen++ == k)
-            return i;
-    return v->n;
-}
-
 void fmps_thread_rows(const fmps_view *v, size_t *lo, size_t *hi)
 {
-    size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads(), nf = 0;
+    size_t t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+    size_t fb = v->fluid_begin, nf = v->fluid_end - v->fluid_begin;
     *lo = 0;
     *hi = v->n;
     if (nt <= 1)
         return;
-    for (size_t i = 0; i < v->n; i++)
-        nf += v->role[i] == MPS_ROLE_FLUID;
     if (nf < nt) { /* no fluid to share: even index ranges */
         *lo = v->n * t / nt;
         *hi = v->n * (t + 1) / nt;
         return;
     }
     if (t > 0)
-        *lo = kth_fluid(v, nf * t / nt);
+        *lo = fb + nf * t / nt;
     if (t + 1 < nt)
-        *hi = kth_fluid(v, nf * (t + 1) / nt);
+        *hi = fb + nf * (t + 1) / nt;
 }
 
 /* Standard MPS gradient: (D/n0) sum (p_j - p_hat) r_ij w / r^2, p_hat = min p over i and its
@@ -703,12 +690,8 @@ void fmps_apply_increment(const fmps_view *v, const mps_real *du, mps_real dt)
 {
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v->n; i++) {
-        if (v->role[i] != MPS_ROLE_FLUID)
-            continue;
-        v->vel[2 * i] += du[2 * i];
-        v->vel[2 * i + 1] += du[2 * i + 1];
-        v->pos[2 * i] += dt * du[2 * i];
-        v->pos[2 * i + 1] += dt * du[2 * i + 1];
+        if (v->role[i] == MPS_ROLE_FLUID)
+            fmps_increment_particle(v, du, dt, i);
     }
 }
 

@@ -110,7 +110,8 @@ static fmps_view make_view(fmps_ctx *c, mps_core *core)
 {
     mps_pview pv = mps_particles_view(mps_core_particles(core));
     fmps_view v = {.n = pv.n, .pos = pv.pos, .vel = pv.vel, .acc = pv.acc, .diam = pv.diam,
-                   .mass = pv.mass, .role = pv.role, .id = pv.id, .nl = mps_core_nlist(core)};
+                   .mass = pv.mass, .role = pv.role, .id = pv.id, .nl = mps_core_nlist(core),
+                   .fluid_begin = pv.role_begin[MPS_ROLE_FLUID], .fluid_end = pv.role_end[MPS_ROLE_FLUID]};
     (void)c;
     return v;
 }
@@ -319,14 +320,12 @@ static mps_status fmps_predict(void *ctx, mps_core *core)
         at_k.dndt = c->dndt_k;
     }
     fmps_pair_sums(&c->o, &v, &at_k);
-    /* u* = u^k + dt (nu lap u + f) (fmps_advance_predictor's operations), then r* = r^k +
-     * dt u*: per particle, so one loop (one fork and join fewer: "Seventh round"). */
-    const mps_real *lapu = c->work2;
+    /* u* = u^k + dt (nu lap u + f), then r* = r^k + dt u*: per particle, so one loop (one
+     * fork and join fewer: "Seventh round"). */
 #pragma omp parallel for schedule(static) if (v.n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v.n; i++)
         if (v.role[i] == MPS_ROLE_FLUID) {
-            v.vel[2 * i] += dt * (lapu[2 * i] + v.acc[2 * i]);
-            v.vel[2 * i + 1] += dt * (lapu[2 * i + 1] + v.acc[2 * i + 1]);
+            fmps_predict_particle(&v, dt, c->work2, i);
             v.pos[2 * i] += dt * v.vel[2 * i];
             v.pos[2 * i + 1] += dt * v.vel[2 * i + 1];
         }
@@ -502,18 +501,14 @@ static void correct_ds(const fmps_ctx *c, const fmps_view *v, mps_real dt, mps_r
 #pragma omp barrier
 }
 
-/* u += du, r += dt du for the fluid (fmps_apply_increment's operations); with move_walls
- * also the prescribed motion of walls and dummies (no-op at rest): other particles than
- * the fluid's, so one loop does both. */
+/* u += du, r += dt du for the fluid; with move_walls also the prescribed motion of walls
+ * and dummies (no-op at rest): other particles than the fluid's, so one loop does both. */
 static void correct_update(const fmps_view *v, const mps_real *du, mps_real dt, bool move_walls)
 {
 #pragma omp for schedule(static)
     for (size_t i = 0; i < v->n; i++) {
         if (v->role[i] == MPS_ROLE_FLUID) {
-            v->vel[2 * i] += du[2 * i];
-            v->vel[2 * i + 1] += du[2 * i + 1];
-            v->pos[2 * i] += dt * du[2 * i];
-            v->pos[2 * i + 1] += dt * du[2 * i + 1];
+            fmps_increment_particle(v, du, dt, i);
         } else if (move_walls && (v->role[i] == MPS_ROLE_WALL || v->role[i] == MPS_ROLE_DUMMY)) {
             v->pos[2 * i] += dt * v->vel[2 * i];
             v->pos[2 * i + 1] += dt * v->vel[2 * i + 1];
