@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Turn validation run folders into plain columns for plots.gp.
-usage: plot_data.py OUT_DIR   (reads OUT_DIR/{dam_break/d*,lobovsky,hydrostatic}, writes OUT_DIR/plot/*.dat)"""
+usage: plot_data.py OUT_DIR   (reads OUT_DIR/{dam_break/d*,lobovsky,lobovsky_courant0.2,hydrostatic}, writes OUT_DIR/plot/*.dat)"""
 import glob
 import math
 import os
@@ -29,11 +29,15 @@ def main():
         P = fs.probes(d)
         write(os.path.join(pd, "db_front_a%d.dat" % round(A / d0)),
               [(t * math.sqrt(2 * G / A), (x + 0.5 * d0) / A) for t, x in zip(P["t"], P["front"])])
+    for run, name in (("lobovsky", "lob_front.dat"), ("lobovsky_courant0.2", "lob_front_courant0.2.dat")):
+        lob = os.path.join(out, run)
+        if os.path.exists(os.path.join(lob, "probes.csv")):
+            P = fs.probes(lob)
+            d0 = fs.summary(lob)["spacing"]
+            write(os.path.join(pd, name), [(t, x + 0.5 * d0) for t, x in zip(P["t"], P["front"])])
     lob = os.path.join(out, "lobovsky")
     if os.path.exists(os.path.join(lob, "probes.csv")):
         P = fs.probes(lob)
-        d0 = fs.summary(lob)["spacing"]
-        write(os.path.join(pd, "lob_front.dat"), [(t, x + 0.5 * d0) for t, x in zip(P["t"], P["front"])])
         keys = ["p_3mm", "p_15mm", "p_30mm", "p_80mm"]
         write(os.path.join(pd, "lob_p.dat"), [[P["t"][k]] + [P[c][k] for c in keys] for k in range(len(P["t"]))])
     hs = os.path.join(out, "hydrostatic")

@@ -19,7 +19,9 @@ $codes << EOD
 0.30 1.22
 0.35 1.37
 EOD
-plot [0:0.45][0.5:1.65] $codes w p pt 7 ps 1.5 t 'five established codes (+-1.5 %)', d.'lob_front.dat' w l lw 2 t 'fluid.mps'
+plot [0:0.45][0.5:1.65] $codes w p pt 7 ps 1.5 t 'five established codes (+-1.5 %)', \
+     d.'lob_front.dat' w l lw 2 t 'fluid.mps, Courant 0.4 (the config)', \
+     d.'lob_front_courant0.2.dat' w l lw 2 dt 2 t 'fluid.mps, Courant 0.2 (the paper)'
 
 set output img.'/fluid_lobovsky_pressure.png'
 set title 'Lobovsky dam break: pressure on the right wall'
