@@ -9,7 +9,7 @@
 #     for the scheme sets below, and a/80 for default and standard; a finer run is skipped for a scheme whose a/20 run predicts more
 #     than ~4 min of CPU (each halving of d0 costs ~8x: 4x the particles, 2x the steps);
 #   * Lobovsky dam break (configs/dam_break_lobovsky.ini, to 0.36 s) at 10 mm and 5 mm,
-#     default and standard scheme.
+#     default and standard scheme, and the default at the paper's Courant 0.2 (the config sets 0.4).
 # MODE=quick: a/10 and a/20 and Lobovsky 10 mm only. Not a meson test (minutes, not seconds).
 # INSTR=1: also count the instructions of the a/10 dam-break runs with valgrind (callgrind),
 # a load-independent cost; PLOT_ONLY=1 INSTR=1 does only that and the plots.
@@ -80,8 +80,10 @@ if [ -z "${PLOT_ONLY:-}" ]; then
   while IFS='|' read -r name sets; do
     for res in 10 20; do dam_break "$name" "$res" "$sets"; done
   done <<< "$schemes"
-  for name in default standard; do
-    sets=$(grep "^$name|" <<< "$schemes" | cut -d'|' -f2)
+  # The Lobovsky config sets Courant 0.4; courant0.2 is the paper's step on that scene.
+  for name in default standard courant0.2; do
+    sets=$(grep "^$name|" <<< "$schemes
+courant0.2|fluid.courant=0.2" | cut -d'|' -f2)
     lobovsky "$name" 10 "$sets"
     [ "$mode" = quick ] || lobovsky "$name" 5 "$sets"
   done
