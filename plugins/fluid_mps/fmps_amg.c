@@ -85,6 +85,7 @@ typedef struct amg_level {
     amg_mat sm;
     amg_mat sm_rows; /* scratch of build_smoother_matrix: each row of A_S at A's row start */
     double *diag, *dinv, *sdinv, *x, *b, *r; /* diagonal of A and its inverse; 1 / diagonal of S */
+    double *f; /* the team's forward sweep from zero (TEAM_VCYCLE: no thread overwrites it before the backward sweep) */
     int *agg, *dpos; /* aggregate of each row; position of the diagonal in each (sorted) row */
     int *lpos, *hpos; /* each row's entries of S in its own smoother block: [lpos, hpos); dpos: S's diagonal */
     unsigned char *link; /* per entry: LINK_WEAK, LINK_STRONG or LINK_FILTER (strong and kept in A_F) */
@@ -101,8 +102,19 @@ typedef struct amg_build {
     bool valid;
 } amg_build;
 
+/* TEAM_WS: one thread's private vectors of the team V-cycle. y[l]: the prolongated x of a
+ * team level over the rows [ylo, yhi) the thread's backward sweep reads; b, x, r: the
+ * vectors of the coarse levels, which every thread of the team runs itself. */
+typedef struct amg_team_ws {
+    double *y[FMPS_AMG_MAX_LEVELS], *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *r[FMPS_AMG_MAX_LEVELS];
+    size_t cap[FMPS_AMG_MAX_LEVELS];
+    size_t ylo[FMPS_AMG_MAX_LEVELS], yhi[FMPS_AMG_MAX_LEVELS];
+} amg_team_ws;
+
 struct fmps_amg {
     int nlev;
+    amg_team_ws *ws; /* per thread of the team (fmps_amg_team_reserve) */
+    size_t ws_count;
     amg_build built;
     amg_level lev[FMPS_AMG_MAX_LEVELS];
     amg_mat AP;            /* setup scratch: A P */
@@ -149,8 +161,8 @@ static bool level_vectors(amg_level *L, size_t n)
 {
     if (n <= L->vcap && L->x)
         return true;
-    double **dv[] = {&L->diag, &L->dinv, &L->sdinv, &L->x, &L->b, &L->r};
-    for (int k = 0; k < 6; k++) {
+    double **dv[] = {&L->diag, &L->dinv, &L->sdinv, &L->x, &L->b, &L->r, &L->f};
+    for (int k = 0; k < 7; k++) {
         mps_free(*dv[k]);
         if (!(*dv[k] = mps_alloc((n + 1) * sizeof(double))))
             return false;
@@ -191,12 +203,21 @@ void fmps_amg_destroy(fmps_amg **pa)
         mps_free(L->x);
         mps_free(L->b);
         mps_free(L->r);
+        mps_free(L->f);
         mps_free(L->agg);
         mps_free(L->dpos);
         mps_free(L->lpos);
         mps_free(L->hpos);
         mps_free(L->link);
     }
+    for (size_t t = 0; t < a->ws_count; t++)
+        for (int l = 0; l < FMPS_AMG_MAX_LEVELS; l++) {
+            mps_free(a->ws[t].y[l]);
+            mps_free(a->ws[t].b[l]);
+            mps_free(a->ws[t].x[l]);
+            mps_free(a->ws[t].r[l]);
+        }
+    mps_free(a->ws);
     mat_free(&a->AP);
     mat_free(&a->built.A);
     mat_free(&a->built.P);
@@ -1006,7 +1027,13 @@ static void prolongate_add(const amg_level *L, const double *xc, double *x)
         x[i] += prolongate_row(L, xc, i);
 }
 
-static void vcycle(fmps_amg *a, int l, const double *b, double *x)
+/* The work vectors of a V-cycle's levels: the levels' own (fmps_amg_apply) or a team
+ * thread's private ones (TEAM_WS), for the coarse levels every thread runs itself. */
+typedef struct vc_vectors {
+    double *const *b, *const *x, *const *r;
+} vc_vectors;
+
+static void vcycle(fmps_amg *a, int l, const double *b, double *x, const vc_vectors *w)
 {
     amg_level *L = &a->lev[l];
     size_t n = L->A.n;
@@ -1016,24 +1043,45 @@ static void vcycle(fmps_amg *a, int l, const double *b, double *x)
     }
     gs_forward_from_zero(L, b, x);
     if (l < a->nlev - 1) {
-        amg_level *C = &a->lev[l + 1];
-        residual_after_forward(L, x, L->r);
-        restrict_residual(L, L->r, C->b);
-        vcycle(a, l + 1, C->b, C->x);
-        prolongate_add(L, C->x, x);
+        double *cb = w->b[l + 1], *cx = w->x[l + 1];
+        residual_after_forward(L, x, w->r[l]);
+        restrict_residual(L, w->r[l], cb);
+        vcycle(a, l + 1, cb, cx, w);
+        prolongate_add(L, cx, x);
     }
-    gs_backward(L, b, x, L->r); /* the residual is consumed: r is the sweep's scratch */
+    gs_backward(L, b, x, w->r[l]); /* the residual is consumed: r is the sweep's scratch */
 }
 
-void fmps_amg_apply(fmps_amg *a, const double *r, double *z) { vcycle(a, 0, r, z); }
+void fmps_amg_apply(fmps_amg *a, const double *r, double *z)
+{
+    double *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *rr[FMPS_AMG_MAX_LEVELS];
+    for (int l = 0; l < a->nlev; l++) {
+        b[l] = a->lev[l].b;
+        x[l] = a->lev[l].x;
+        rr[l] = a->lev[l].r;
+    }
+    vcycle(a, 0, r, z, &(vc_vectors){b, x, rr});
+}
 
 /* ---- application by a team of threads (TEAM_VCYCLE) ---------------------------
  * The same V-cycle, bit for bit, for a caller that keeps one parallel region open
  * around its whole CG iteration: each thread sweeps the same contiguous share of a
- * level's blocks in every phase, and the phases are separated by barriers instead of
- * a fork and a join per loop (7 synchronisations per V-cycle on two levels instead of
- * 14). Levels of at most FMPS_AMG_PAR_MIN rows (and the dense coarsest solve) are
- * run by one thread of the team, as in fmps_amg_apply. */
+ * team level's blocks in every phase, and the phases are separated by barriers instead
+ * of a fork and a join per loop. Team levels: the finest, and any other but the last
+ * with more than FMPS_AMG_PAR_MIN rows. Per V-cycle on the Lobovsky case (7,200 ->
+ * 800 -> 95 rows) there are 2 barriers: after the forward sweep (the caller's), and after
+ * the residual. The rest runs without one:
+ * * COARSE_BY_ALL: below the last team level every thread restricts the whole residual
+ *   and runs the coarse V-cycle itself, into its private vectors (TEAM_WS), the same
+ *   operations in the same order as fmps_amg_apply's: no barrier for the restriction
+ *   and none for a coarse solve on one thread while the others wait (800 + 95 rows:
+ *   cheaper than two sleeping barriers on the 2-core VM, docs/performance-fluid.md,
+ *   "Eighth round").
+ * * PROLONG_IN_BACKWARD: the forward sweep's x goes to the level's f, which no thread
+ *   overwrites, so each thread forms the prolongated y = f + P x_c itself on the rows its
+ *   backward sweep reads (its own and the neighbouring ones: [ylo, yhi), from the sorted
+ *   rows of S), into a private vector, and sweeps its blocks at once: no barrier between
+ *   the prolongation and the backward sweep. */
 void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
 {
     size_t nb = block_count(n), t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
@@ -1043,17 +1091,73 @@ void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
 
 bool fmps_amg_team_ready(const fmps_amg *a) { return a->nlev >= 2; }
 
-void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z)
+static bool team_level(const fmps_amg *a, int l)
 {
-    forward_block(&a->lev[0], blk, r, z);
+    return l == 0 || (l < a->nlev - 1 && a->lev[l].S.n > FMPS_AMG_PAR_MIN);
+}
+
+mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e)
+{
+    if (threads > a->ws_count) {
+        amg_team_ws *ws = mps_alloc(threads * sizeof *ws);
+        if (!ws)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team)");
+        if (a->ws_count)
+            memcpy(ws, a->ws, a->ws_count * sizeof *ws);
+        mps_free(a->ws);
+        a->ws = ws;
+        a->ws_count = threads;
+    }
+    for (size_t t = 0; t < a->ws_count; t++)
+        for (int l = 0; l < a->nlev; l++) {
+            amg_team_ws *w = &a->ws[t];
+            size_t n = a->lev[l].A.n;
+            if (n <= w->cap[l] && w->y[l])
+                continue;
+            double **dv[] = {&w->y[l], &w->b[l], &w->x[l], &w->r[l]};
+            for (int k = 0; k < 4; k++) {
+                mps_free(*dv[k]);
+                if (!(*dv[k] = mps_alloc((n + 1) * sizeof(double))))
+                    return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
+            }
+            w->cap[l] = n;
+        }
+    return MPS_OK;
+}
+
+static amg_team_ws *team_ws(fmps_amg *a) { return &a->ws[omp_get_thread_num()]; }
+
+/* [ylo, yhi): the rows of level l that this thread's backward sweep reads (its blocks'
+ * rows and their columns in S; rows are sorted, the diagonal among them). */
+void fmps_amg_team_begin(fmps_amg *a)
+{
+    amg_team_ws *w = team_ws(a);
+    for (int l = 0; l < a->nlev && team_level(a, l); l++) {
+        const amg_level *L = &a->lev[l];
+        size_t n = L->S.n, blo, bhi;
+        fmps_amg_team_blocks(n, &blo, &bhi);
+        size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
+        size_t ylo = lo, yhi = hi;
+        for (size_t i = lo; i < hi; i++) {
+            int k0 = L->S.ptr[i], k1 = L->S.ptr[i + 1];
+            if (k1 > k0) {
+                size_t c0 = (size_t)L->S.idx[k0], c1 = (size_t)L->S.idx[k1 - 1] + 1;
+                ylo = c0 < ylo ? c0 : ylo;
+                yhi = c1 > yhi ? c1 : yhi;
+            }
+        }
+        w->ylo[l] = ylo;
+        w->yhi[l] = yhi;
+    }
+}
+
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r)
+{
+    forward_block(&a->lev[0], blk, r, a->lev[0].f);
 }
 
 static void team_vcycle(fmps_amg *a, int l, const double *b, double *x);
 
-/* The V-cycle of level l after its forward sweep (all blocks, then a barrier): residual,
- * restriction, the coarse cycle, prolongation and this thread's blocks of the backward
- * sweep. The prolongated x goes to a copy (the level's r, consumed by then), so the
- * backward sweep's couplings to other blocks read values no thread is writing. */
 /* The team's loops over rows [lo, hi) of a level, with the level's arrays in locals: the
  * stores into the vectors could alias the members of the level for the compiler, which
  * then reloads them for every row (+4 % instructions in the V-cycle, callgrind). Each
@@ -1072,17 +1176,24 @@ static TEAM_PHASE void team_residual_rows(const amg_level *L, const double *x, d
     }
 }
 
-static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double *bc)
+/* bc = P^T r on the coarse rows [c0, c1) (restrict_row's operations). */
+static TEAM_PHASE void team_restrict_rows(const amg_level *L, const double *r, double *bc, size_t c0, size_t c1)
 {
     const int *ptr = L->R.ptr, *idx = L->R.idx;
     const double *val = L->R.val;
-#pragma omp for schedule(static)
-    for (size_t c = 0; c < L->R.n; c++) {
+    for (size_t c = c0; c < c1; c++) {
         double s = 0.0;
         for (int k = ptr[c]; k < ptr[c + 1]; k++)
             s += val[k] * r[idx[k]];
         bc[c] = s;
     }
+}
+
+static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double *bc)
+{
+    size_t nc = L->R.n, t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+    team_restrict_rows(L, r, bc, t * nc / nt, (t + 1) * nc / nt);
+#pragma omp barrier
 }
 
 /* y = x + P x_c on rows [lo, hi). */
@@ -1127,35 +1238,48 @@ static TEAM_PHASE void team_backward(const amg_level *L, const double *b, const 
     }
 }
 
-static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
+/* The coarse correction of team level l below its residual r (complete): the next level's
+ * x, by the team (a team level: it ends with a barrier) or by this thread alone
+ * (COARSE_BY_ALL: into its private vectors). */
+static const double *team_coarse(fmps_amg *a, int l, const double *r)
 {
     amg_level *L = &a->lev[l], *C = &a->lev[l + 1];
+    if (team_level(a, l + 1)) {
+        team_restrict(L, r, C->b);
+        team_vcycle(a, l + 1, C->b, C->x);
+        return C->x;
+    }
+    amg_team_ws *w = team_ws(a);
+    team_restrict_rows(L, r, w->b[l + 1], 0, L->R.n);
+    vcycle(a, l + 1, w->b[l + 1], w->x[l + 1], &(vc_vectors){w->b, w->x, w->r});
+    return w->x[l + 1];
+}
+
+/* The V-cycle of team level l after its forward sweep into L->f (all blocks, then a
+ * barrier): residual, coarse correction, prolongation and this thread's blocks of the
+ * backward sweep into x. */
+static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
+{
+    amg_level *L = &a->lev[l];
+    amg_team_ws *w = team_ws(a);
     size_t n = L->S.n, blo, bhi;
     fmps_amg_team_blocks(n, &blo, &bhi);
     size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
-    double *y = L->r;
-    team_residual_rows(L, x, y, lo, hi);
+    team_residual_rows(L, L->f, L->r, lo, hi);
 #pragma omp barrier
-    team_restrict(L, y, C->b); /* ends with the loop's barrier */
-    team_vcycle(a, l + 1, C->b, C->x);
-    team_prolongate(L, C->x, x, y, lo, hi);
-#pragma omp barrier
-    team_backward(L, b, y, x, blo, bhi);
+    const double *xc = team_coarse(a, l, L->r);
+    team_prolongate(L, xc, L->f, w->y[l], w->ylo[l], w->yhi[l]); /* PROLONG_IN_BACKWARD */
+    team_backward(L, b, w->y[l], x, blo, bhi);
 }
 
-/* The whole V-cycle of level l by the team; ends with a barrier. */
+/* The whole V-cycle of team level l > 0 by the team; ends with a barrier. */
 static void team_vcycle(fmps_amg *a, int l, const double *b, double *x)
 {
     amg_level *L = &a->lev[l];
-    if (l == a->nlev - 1 || L->S.n <= FMPS_AMG_PAR_MIN) {
-#pragma omp single
-        vcycle(a, l, b, x);
-        return;
-    }
     size_t blo, bhi;
     fmps_amg_team_blocks(L->S.n, &blo, &bhi);
     for (size_t blk = blo; blk < bhi; blk++)
-        forward_block(L, blk, b, x);
+        forward_block(L, blk, b, L->f);
 #pragma omp barrier
     team_after_forward(a, l, b, x);
 #pragma omp barrier

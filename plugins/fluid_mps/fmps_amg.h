@@ -77,14 +77,19 @@ void fmps_amg_apply(fmps_amg *a, const double *r, double *z);
 
 /* The same V-cycle, bit for bit, applied by a team of threads from inside one parallel
  * region (TEAM_VCYCLE in fmps_amg.c), for a CG that keeps the region open around its whole
- * iteration. Every thread of the team calls, in this order: fmps_amg_forward_block for each
- * of its own blocks of z (fmps_amg_team_blocks(n, ...) of the finest n rows), a barrier,
- * then fmps_amg_team_finish, after which its own blocks of z hold M^-1 r (the others' only
- * after a barrier). Outside a parallel region one thread does it all. Only for a hierarchy
- * with at least two levels (fmps_amg_team_ready). */
+ * iteration. Before the region, fmps_amg_team_reserve for its thread count (after the
+ * hierarchy's setup or reuse); in it, every thread calls fmps_amg_team_begin once, then per
+ * V-cycle: fmps_amg_forward_block for each of its own blocks (fmps_amg_team_blocks(n, ...)
+ * of the finest n rows), a barrier, then fmps_amg_team_finish, after which its own blocks
+ * of z hold M^-1 r (the others' only after a barrier). The forward sweep goes to the
+ * hierarchy's own vector, so z may be read by any thread until that barrier. Outside a
+ * parallel region one thread does it all. Only for a hierarchy with at least two levels
+ * (fmps_amg_team_ready). */
 void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi);
 bool fmps_amg_team_ready(const fmps_amg *a);
-void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z);
+mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e);
+void fmps_amg_team_begin(fmps_amg *a);
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r);
 void fmps_amg_team_finish(fmps_amg *a, const double *r, double *z);
 
 /* Number of levels and unknowns on level l (for tests and logs). */

@@ -10,6 +10,8 @@
 #include <math.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include <cholmod.h>
 
 #include "fmps.h"
@@ -29,6 +31,8 @@ struct fmps_ppe {
     cholmod_common cm;
     cholmod_factor *L;
     double *r, *z, *q, *d, *dinv; /* PCG work */
+    double **dteam;  /* PCG: thread t's private direction (t >= 1; thread 0 uses d), DIRECTION_BY_ALL */
+    size_t dteam_count, dteam_cap;
     double *parts;   /* PCG: the heads of its dot products' chunks (CHUNK_EXACT), 4 sets */
     size_t *part_end;/* ... and the row where each head ends */
     size_t parts_cap;
@@ -101,6 +105,9 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->diagpos);
     mps_free(s->coef);
     mps_free(s->row_id);
+    for (size_t t = 0; t < s->dteam_count; t++)
+        mps_free(s->dteam[t]);
+    mps_free(s->dteam);
 }
 
 void fmps_ppe_destroy(fmps_ppe **p)
@@ -847,11 +854,11 @@ static PHASE_NOINLINE double team_precond(const fmps_ppe *s, int kind, size_t bl
 /* r = b - A x (or, after the first, r -= alpha q with x += alpha d) on this thread's blocks,
  * ||r||^2, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
 static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
-                            const chunk_dot *cd)
+                            const double *d, const chunk_dot *cd)
 {
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     double *x = s->x, *r = s->r, acc = 0.0;
-    const double *b = s->b, *d = s->d, *q = s->q;
+    const double *b = s->b, *q = s->q;
     const csr_view A = {s->colp, s->rowi, s->val};
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
@@ -872,7 +879,7 @@ static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, si
             head_store(cd, lo, hi, sum);
         acc = sum;
         if (kind == PRECOND_AMG)
-            fmps_amg_forward_block(s->amg, blk, r, s->z);
+            fmps_amg_forward_block(s->amg, blk, r);
     }
 #pragma omp barrier
     return chunk_total(cd, r, r, nu);
@@ -908,21 +915,43 @@ static inline double team_product(fmps_ppe *s, size_t blo, size_t bhi, const chu
     return b ? chunk_total(cd, q, q, nu) : chunk_total(cd, x, q, nu);
 }
 
-/* q = A d and d.q on this thread's blocks. Ends with a barrier. */
-static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+/* q = A d and d.q on this thread's blocks (d: its private direction). Ends with a barrier. */
+static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const double *d, const chunk_dot *cd)
 {
-    return team_product(s, blo, bhi, cd, s->d, NULL);
+    return team_product(s, blo, bhi, cd, d, NULL);
 }
 
-/* d = z + beta d on this thread's blocks. Ends with a barrier. */
-static PHASE_NOINLINE void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
+/* DIRECTION_BY_ALL: d = z + beta d (the first: d = z) on the rows [lo, hi) this thread's
+ * matrix-vector product reads (its own and their columns), in its private d: no barrier
+ * between the direction and the product. Every thread forms each row it needs with the
+ * same operation, so the rows two threads share hold the same bits in both. (The first
+ * direction was z + 0 d; a copy differs only for z = -0.0, where the sign of a zero
+ * changes no sum.) */
+static PHASE_NOINLINE void team_direction(const fmps_ppe *s, size_t lo, size_t hi, bool first, double beta, double *d)
 {
-    size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
-    double *d = s->d;
     const double *z = s->z;
-    for (size_t u = lo; u < hi; u++)
-        d[u] = z[u] + beta * d[u];
-#pragma omp barrier
+    if (first)
+        memcpy(d + lo, z + lo, (hi - lo) * sizeof(double));
+    else
+        for (size_t u = lo; u < hi; u++)
+            d[u] = z[u] + beta * d[u];
+}
+
+/* [lo, hi): the rows this thread's matrix-vector product reads (its blocks' rows and their
+ * columns; rows are sorted, the diagonal among them). */
+static void product_rows(const fmps_ppe *s, size_t blo, size_t bhi, size_t *lo, size_t *hi)
+{
+    size_t r0 = blo * FMPS_AMG_BLOCK, r1 = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
+    *lo = r0;
+    *hi = r1;
+    for (size_t u = r0; u < r1; u++) {
+        int k0 = s->colp[u], k1 = s->colp[u + 1];
+        if (k1 > k0) {
+            size_t c0 = (size_t)s->rowi[k0], c1 = (size_t)s->rowi[k1 - 1] + 1;
+            *lo = c0 < *lo ? c0 : *lo;
+            *hi = c1 > *hi ? c1 : *hi;
+        }
+    }
 }
 
 /* ||A x - b|| with residual_norm's bits, on the team (the final check of a solve). */
@@ -940,22 +969,27 @@ static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
     const chunk_dot rr = {s->parts, s->part_end}, rz_dot = {s->parts + nc, s->part_end + nc},
                     dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc},
                     check = {s->parts + 3 * nc, s->part_end + 3 * nc};
+    size_t t = (size_t)omp_get_thread_num(), dlo, dhi;
+    double *d = t == 0 ? s->d : s->dteam[t];
     fmps_amg_team_blocks(nu, &blo, &bhi);
-    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, &rr));
+    product_rows(s, blo, bhi, &dlo, &dhi);
+    if (kind == PRECOND_AMG)
+        fmps_amg_team_begin(s->amg);
+    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, d, &rr));
     double rz = team_precond(s, kind, blo, bhi, &rz_dot), dq = 1.0;
-    team_direction(s, blo, bhi, 0.0);
+    team_direction(s, dlo, dhi, true, 0.0, d);
     long it = 0;
     while (rn > tol && it < s->o.pcg_maxiter) {
-        dq = team_matvec(s, blo, bhi, &dq_dot);
+        dq = team_matvec(s, blo, bhi, d, &dq_dot);
         if (!(dq > 0.0))
             break;
-        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, &rr));
+        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, d, &rr));
         it++;
         if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
             break;
         double rz1 = team_precond(s, kind, blo, bhi, &rz_dot), beta = rz1 / rz;
         rz = rz1;
-        team_direction(s, blo, bhi, beta);
+        team_direction(s, dlo, dhi, false, beta, d);
     }
     double true_rn = team_true_residual(s, blo, bhi, &check);
 #pragma omp masked
@@ -973,6 +1007,35 @@ static mps_status ensure_parts(fmps_ppe *s, size_t nc, mps_err *e)
     if (!s->parts || !s->part_end)
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG, %zu unknowns)", s->nu);
     s->parts_cap = 4 * nc;
+    return MPS_OK;
+}
+
+/* The private directions of threads 1 .. threads-1 (DIRECTION_BY_ALL). */
+static mps_status ensure_team(fmps_ppe *s, size_t threads, mps_err *e)
+{
+    if (threads > s->dteam_count) {
+        double **v = mps_alloc(threads * sizeof *v);
+        if (!v)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team)");
+        for (size_t t = 0; t < s->dteam_count; t++)
+            v[t] = s->dteam[t];
+        mps_free(s->dteam);
+        s->dteam = v;
+        s->dteam_count = threads;
+    }
+    if (s->nu > s->dteam_cap || !s->dteam_cap) {
+        size_t cap = s->nu + s->nu / 4 + 16;
+        for (size_t t = 0; t < s->dteam_count; t++) {
+            mps_free(s->dteam[t]);
+            if (!(s->dteam[t] = mps_alloc(cap * sizeof(double))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
+        }
+        s->dteam_cap = cap;
+    } else {
+        for (size_t t = 0; t < s->dteam_count; t++)
+            if (!s->dteam[t] && !(s->dteam[t] = mps_alloc(s->dteam_cap * sizeof(double))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
+    }
     return MPS_OK;
 }
 
@@ -1001,6 +1064,10 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         return MPS_OK;
     }
     MPS_TRY(ensure_parts(s, (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, e));
+    size_t team = nu > FMPS_PAR_MIN ? (size_t)omp_get_max_threads() : 1;
+    MPS_TRY(ensure_team(s, team, e));
+    if (kind == PRECOND_AMG)
+        MPS_TRY(fmps_amg_team_reserve(s->amg, team, e));
     double tol = s->o.pcg_tol * bn;
     pcg_outcome out = {0};
 #pragma omp parallel if (nu > FMPS_PAR_MIN)

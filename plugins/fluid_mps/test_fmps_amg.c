@@ -132,6 +132,8 @@ static int pcg(const grid_matrix *A, fmps_amg *amg, const double *b, double *x, 
 /* z = M^-1 r by a team of nt threads, the way the PPE's one-region CG applies it. */
 static void team_apply(fmps_amg *amg, size_t n, const double *r, double *z, int nt)
 {
+    mps_err e = {0};
+    CHECK(fmps_amg_team_reserve(amg, (size_t)nt, &e) == MPS_OK, "team reserve: %s", e.msg);
 #ifdef _OPENMP
 #pragma omp parallel num_threads(nt)
 #else
@@ -139,9 +141,10 @@ static void team_apply(fmps_amg *amg, size_t n, const double *r, double *z, int 
 #endif
     {
         size_t lo, hi;
+        fmps_amg_team_begin(amg);
         fmps_amg_team_blocks(n, &lo, &hi);
         for (size_t blk = lo; blk < hi; blk++)
-            fmps_amg_forward_block(amg, blk, r, z);
+            fmps_amg_forward_block(amg, blk, r);
 #ifdef _OPENMP
 #pragma omp barrier
 #endif
