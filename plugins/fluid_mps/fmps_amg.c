@@ -887,6 +887,11 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 }
 
 /* ---- application ------------------------------------------------------------- */
+/* SERIAL_SMALL: a loop of a level of at most FMPS_AMG_PAR_MIN rows, or one inside a team
+ * (the coarse levels every thread runs itself, COARSE_BY_ALL), runs as a plain loop: a
+ * parallel region with a false if clause still costs libgomp a team of one per loop. */
+static bool amg_parallel(size_t n) { return n > FMPS_AMG_PAR_MIN && !omp_in_parallel(); }
+
 /* Forward Gauss-Seidel from x = 0 on one block: x_j = 0 for j > i and outside the
  * block, so only the block's strict lower part is touched: x = (D + L_B)^-1 b. */
 static AMG_INLINE void forward_block(const amg_level *L, size_t blk, const double *b, double *x)
@@ -906,7 +911,12 @@ static AMG_INLINE void forward_block(const amg_level *L, size_t blk, const doubl
 static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
 {
     size_t n = L->S.n, nb = block_count(n);
-#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
+    if (!amg_parallel(n)) {
+        for (size_t blk = 0; blk < nb; blk++)
+            forward_block(L, blk, b, x);
+        return;
+    }
+#pragma omp parallel for schedule(dynamic, 1) /* see BLOCK_SCHEDULE */
     for (size_t blk = 0; blk < nb; blk++)
         forward_block(L, blk, b, x);
 }
@@ -929,7 +939,11 @@ static AMG_INLINE void residual_rows(const amg_level *L, const double *x, double
 static void residual_after_forward(const amg_level *L, const double *x, double *r)
 {
     size_t n = L->S.n;
-#pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(n)) {
+        residual_rows(L, x, r, 0, n);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++)
         residual_rows(L, x, r, i, i + 1);
 }
@@ -967,10 +981,17 @@ static AMG_INLINE void backward_block(const amg_level *L, size_t blk, const doub
 static void gs_backward(const amg_level *L, const double *b, double *x, double *t)
 {
     size_t n = L->S.n, nb = block_count(n);
-#pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(n)) {
+        for (size_t i = 0; i < n; i++)
+            t[i] = backward_offblock(L, b, x, i);
+        for (size_t blk = 0; blk < nb; blk++)
+            backward_block(L, blk, t + blk * FMPS_AMG_BLOCK, x);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++)
         t[i] = backward_offblock(L, b, x, i);
-#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
+#pragma omp parallel for schedule(dynamic, 1) /* see BLOCK_SCHEDULE */
     for (size_t blk = 0; blk < nb; blk++)
         backward_block(L, blk, t + blk * FMPS_AMG_BLOCK, x);
 }
@@ -1005,7 +1026,12 @@ static AMG_INLINE double restrict_row(const amg_level *L, const double *r, size_
 
 static void restrict_residual(const amg_level *L, const double *r, double *bc)
 {
-#pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(L->A.n)) {
+        for (size_t c = 0; c < L->R.n; c++)
+            bc[c] = restrict_row(L, r, c);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t c = 0; c < L->R.n; c++)
         bc[c] = restrict_row(L, r, c);
 }
@@ -1022,7 +1048,12 @@ static AMG_INLINE double prolongate_row(const amg_level *L, const double *xc, si
 
 static void prolongate_add(const amg_level *L, const double *xc, double *x)
 {
-#pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(L->A.n)) {
+        for (size_t i = 0; i < L->A.n; i++)
+            x[i] += prolongate_row(L, xc, i);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < L->A.n; i++)
         x[i] += prolongate_row(L, xc, i);
 }
