@@ -103,12 +103,13 @@ typedef struct amg_build {
 } amg_build;
 
 /* TEAM_WS: one thread's private vectors of the team V-cycle. y[l]: the prolongated x of a
- * team level over the rows [ylo, yhi) the thread's backward sweep reads; b, x, r: the
- * vectors of the coarse levels, which every thread of the team runs itself. */
+ * team level on the thread's rows and on its halo (the other rows its backward sweep reads);
+ * b, x, r: the vectors of the coarse levels, which every thread of the team runs itself. */
 typedef struct amg_team_ws {
     double *y[FMPS_AMG_MAX_LEVELS], *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *r[FMPS_AMG_MAX_LEVELS];
-    size_t cap[FMPS_AMG_MAX_LEVELS];
-    size_t ylo[FMPS_AMG_MAX_LEVELS], yhi[FMPS_AMG_MAX_LEVELS];
+    int *halo[FMPS_AMG_MAX_LEVELS], *mark[FMPS_AMG_MAX_LEVELS]; /* halo rows; row -> stamp of the last listing */
+    size_t cap[FMPS_AMG_MAX_LEVELS], halo_n[FMPS_AMG_MAX_LEVELS];
+    int stamp; /* of the last listing, only ever incremented: fresh marks (0) are never current */
 } amg_team_ws;
 
 struct fmps_amg {
@@ -216,6 +217,8 @@ void fmps_amg_destroy(fmps_amg **pa)
             mps_free(a->ws[t].b[l]);
             mps_free(a->ws[t].x[l]);
             mps_free(a->ws[t].r[l]);
+            mps_free(a->ws[t].halo[l]);
+            mps_free(a->ws[t].mark[l]);
         }
     mps_free(a->ws);
     mat_free(&a->AP);
@@ -1100,19 +1103,19 @@ void fmps_amg_apply(fmps_amg *a, const double *r, double *z)
  * team level's blocks in every phase, and the phases are separated by barriers instead
  * of a fork and a join per loop. Team levels: the finest, and any other but the last
  * with more than FMPS_AMG_PAR_MIN rows. Per V-cycle on the Lobovsky case (7,200 ->
- * 800 -> 95 rows) there are 2 barriers: after the forward sweep (the caller's), and after
- * the residual. The rest runs without one:
- * * COARSE_BY_ALL: below the last team level every thread restricts the whole residual
- *   and runs the coarse V-cycle itself, into its private vectors (TEAM_WS), the same
- *   operations in the same order as fmps_amg_apply's: no barrier for the restriction
- *   and none for a coarse solve on one thread while the others wait (800 + 95 rows:
- *   cheaper than two sleeping barriers on the 2-core VM, docs/performance-fluid.md,
- *   "Eighth round").
+ * 800 -> 95 rows) there are 3 barriers: after the forward sweep (the caller's), after the
+ * residual and after the restriction (split among the threads: done by every thread, the
+ * whole restriction cost more than the barrier, docs/performance-fluid.md, "Eighth
+ * round"). The rest runs without one:
+ * * COARSE_BY_ALL: below the last team level every thread runs the coarse V-cycle itself,
+ *   into its private vectors (TEAM_WS), the same operations in the same order as
+ *   fmps_amg_apply's: no barrier after a coarse solve on one thread while the others
+ *   sleep (800 + 95 rows).
  * * PROLONG_IN_BACKWARD: the forward sweep's x goes to the level's f, which no thread
  *   overwrites, so each thread forms the prolongated y = f + P x_c itself on the rows its
- *   backward sweep reads (its own and the neighbouring ones: [ylo, yhi), from the sorted
- *   rows of S), into a private vector, and sweeps its blocks at once: no barrier between
- *   the prolongation and the backward sweep. */
+ *   backward sweep reads (its own and its halo: the other rows its rows of S couple to),
+ *   into a private vector, and sweeps its blocks at once: no barrier between the
+ *   prolongation and the backward sweep. */
 void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
 {
     size_t nb = block_count(n), t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
@@ -1151,6 +1154,10 @@ mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e)
                 if (!(*dv[k] = mps_alloc((n + 1) * sizeof(double))))
                     return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
             }
+            mps_free(w->halo[l]);
+            mps_free(w->mark[l]);
+            if (!(w->halo[l] = mps_alloc((n + 1) * sizeof(int))) || !(w->mark[l] = mps_alloc((n + 1) * sizeof(int))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
             w->cap[l] = n;
         }
     return MPS_OK;
@@ -1158,27 +1165,28 @@ mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e)
 
 static amg_team_ws *team_ws(fmps_amg *a) { return &a->ws[omp_get_thread_num()]; }
 
-/* [ylo, yhi): the rows of level l that this thread's backward sweep reads (its blocks'
- * rows and their columns in S; rows are sorted, the diagonal among them). */
+/* The halo of this thread on each team level: the rows outside its blocks that its rows of
+ * S couple to (the backward sweep's off-block reads), each listed once. */
 void fmps_amg_team_begin(fmps_amg *a)
 {
     amg_team_ws *w = team_ws(a);
+    w->stamp++;
     for (int l = 0; l < a->nlev && team_level(a, l); l++) {
         const amg_level *L = &a->lev[l];
-        size_t n = L->S.n, blo, bhi;
+        const int *ptr = L->S.ptr, *idx = L->S.idx;
+        int *mark = w->mark[l], *halo = w->halo[l], stamp = w->stamp;
+        size_t n = L->S.n, blo, bhi, nh = 0;
         fmps_amg_team_blocks(n, &blo, &bhi);
         size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
-        size_t ylo = lo, yhi = hi;
-        for (size_t i = lo; i < hi; i++) {
-            int k0 = L->S.ptr[i], k1 = L->S.ptr[i + 1];
-            if (k1 > k0) {
-                size_t c0 = (size_t)L->S.idx[k0], c1 = (size_t)L->S.idx[k1 - 1] + 1;
-                ylo = c0 < ylo ? c0 : ylo;
-                yhi = c1 > yhi ? c1 : yhi;
+        for (size_t i = lo; i < hi; i++)
+            for (int k = ptr[i]; k < ptr[i + 1]; k++) {
+                size_t c = (size_t)idx[k];
+                if ((c < lo || c >= hi) && mark[c] != stamp) {
+                    mark[c] = stamp;
+                    halo[nh++] = (int)c;
+                }
             }
-        }
-        w->ylo[l] = ylo;
-        w->yhi[l] = yhi;
+        w->halo_n[l] = nh;
     }
 }
 
@@ -1227,18 +1235,25 @@ static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double
 #pragma omp barrier
 }
 
-/* y = x + P x_c on rows [lo, hi). */
+static AMG_INLINE double prolongated(const int *ptr, const int *idx, const double *val, const double *xc,
+                                     const double *x, size_t i)
+{
+    double s = 0.0;
+    for (int k = ptr[i]; k < ptr[i + 1]; k++)
+        s += val[k] * xc[idx[k]];
+    return x[i] + s;
+}
+
+/* y = x + P x_c on rows [lo, hi) and on the halo rows. */
 static TEAM_PHASE void team_prolongate(const amg_level *L, const double *xc, const double *x, double *y, size_t lo,
-                                       size_t hi)
+                                       size_t hi, const int *halo, size_t nh)
 {
     const int *ptr = L->P.ptr, *idx = L->P.idx;
     const double *val = L->P.val;
-    for (size_t i = lo; i < hi; i++) {
-        double s = 0.0;
-        for (int k = ptr[i]; k < ptr[i + 1]; k++)
-            s += val[k] * xc[idx[k]];
-        y[i] = x[i] + s;
-    }
+    for (size_t i = lo; i < hi; i++)
+        y[i] = prolongated(ptr, idx, val, xc, x, i);
+    for (size_t h = 0; h < nh; h++)
+        y[halo[h]] = prolongated(ptr, idx, val, xc, x, (size_t)halo[h]);
 }
 
 /* The backward sweep of blocks [blo, bhi) from the prolongated y into x (gs_backward). */
@@ -1281,8 +1296,8 @@ static const double *team_coarse(fmps_amg *a, int l, const double *r)
         return C->x;
     }
     amg_team_ws *w = team_ws(a);
-    team_restrict_rows(L, r, w->b[l + 1], 0, L->R.n);
-    vcycle(a, l + 1, w->b[l + 1], w->x[l + 1], &(vc_vectors){w->b, w->x, w->r});
+    team_restrict(L, r, C->b);
+    vcycle(a, l + 1, C->b, w->x[l + 1], &(vc_vectors){w->b, w->x, w->r});
     return w->x[l + 1];
 }
 
@@ -1299,7 +1314,7 @@ static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
     team_residual_rows(L, L->f, L->r, lo, hi);
 #pragma omp barrier
     const double *xc = team_coarse(a, l, L->r);
-    team_prolongate(L, xc, L->f, w->y[l], w->ylo[l], w->yhi[l]); /* PROLONG_IN_BACKWARD */
+    team_prolongate(L, xc, L->f, w->y[l], lo, hi, w->halo[l], w->halo_n[l]); /* PROLONG_IN_BACKWARD */
     team_backward(L, b, w->y[l], x, blo, bhi);
 }
 
