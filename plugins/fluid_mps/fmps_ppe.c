@@ -24,7 +24,12 @@ struct fmps_ppe {
     mps_index *part; /* unknown -> particle */
     int *colp, *rowi;
     double *val, *b, *x;
-    int *comp;       /* BFS scratch */
+    int *comp;       /* BFS scratch: the threads' visit stacks, then the union-find parents */
+    /* ISOLATED_PAR (detach_isolated): per particle, for the seeds of the threads' local
+     * groups: size and Dirichlet contact; per thread: its seeds and its cross-range edges */
+    int *iso_size, *iso_seed, *iso_edge;
+    unsigned char *iso_touch;
+    size_t iso_edge_cap, *iso_count, iso_count_cap;
     /* symbolic reuse: the pattern the factor L was analysed for */
     int *prev_colp, *prev_rowi;
     size_t prev_nu, prev_nnz, prev_cap;
@@ -92,6 +97,11 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->b);
     mps_free(s->x);
     mps_free(s->comp);
+    mps_free(s->iso_size);
+    mps_free(s->iso_seed);
+    mps_free(s->iso_touch);
+    mps_free(s->iso_edge);
+    mps_free(s->iso_count);
     mps_free(s->prev_colp);
     mps_free(s->prev_rowi);
     mps_free(s->r);
@@ -130,9 +140,10 @@ static mps_status ensure_n(fmps_ppe *s, size_t n, mps_err *e)
 {
     if (n <= s->n_cap)
         return MPS_OK;
-    void **arrs[] = {(void **)&s->unk, (void **)&s->part, (void **)&s->comp};
-    size_t sizes[] = {sizeof(mps_index), sizeof(mps_index), sizeof(int)};
-    for (int k = 0; k < 3; k++) {
+    void **arrs[] = {(void **)&s->unk,      (void **)&s->part,     (void **)&s->comp,
+                     (void **)&s->iso_size, (void **)&s->iso_seed, (void **)&s->iso_touch};
+    size_t sizes[] = {sizeof(mps_index), sizeof(mps_index), sizeof(int), sizeof(int), sizeof(int), 1};
+    for (int k = 0; k < 6; k++) {
         mps_free(*arrs[k]);
         *arrs[k] = mps_alloc(n * sizes[k] + 8);
         if (!*arrs[k])
@@ -315,55 +326,170 @@ static mps_status pair_coefficients(fmps_ppe *s, const fmps_view *v, const fmps_
     return MPS_OK;
 }
 
-/* Groups of unknowns without Dirichlet contact (see FMPS_ISOLATED_MAX_SUPPORTS). */
-static mps_status detach_isolated(fmps_ppe *s, const fmps_view *v, int32_t *fs, size_t *n_isolated,
-                                  mps_err *e)
+/* ISOLATED_PAR: groups of unknowns without Dirichlet contact (see
+ * FMPS_ISOLATED_MAX_SUPPORTS), found in two passes instead of one serial search over all
+ * particles (2.2 M instructions per step on the first thread alone, docs/performance-
+ * fluid.md, "Seventh round"). (1) Each thread searches its own contiguous range of
+ * particles (fmps_thread_rows), following only pairs inside it: local groups, each named
+ * by its seed (its lowest index), with their sizes and whether they touch a Dirichlet
+ * particle; the pairs that lead into a later range are recorded. (2) One thread joins the
+ * local groups along those pairs (union-find, the lowest seed as the root). The groups are
+ * the connected components of the same graph as before (a_ij >= 0 between two unknowns,
+ * a symmetric relation), so they are the same groups, and a group's lowest index is the
+ * seed the serial search met it by: the groups are taken in the same order, with the same
+ * sizes and messages. */
+
+/* A thread's local groups in [lo, hi): labels in part[], visit marks in unk (-3), seeds in
+ * iso_seed[lo ...], cross-range pairs (label, j) in iso_edge from 2 st[lo]; counts returned. */
+static void local_groups(fmps_ppe *s, const fmps_view *v, const int32_t *fs, size_t lo, size_t hi, size_t *nseeds,
+                         size_t *nedges)
 {
     const mps_index *st = v->nl->start, *ix = v->nl->idx;
-    int *stack = s->comp; /* comp doubles as the visit stack; visit marks go in unk */
-    mps_index *unk = s->unk, *part = s->part;
     const double *coef = s->pair_coef;
-    size_t n = v->n;
-    *n_isolated = 0;
-    for (size_t i = 0; i < n; i++)
+    mps_index *unk = s->unk, *label = s->part;
+    int *stack = s->comp + lo, *seeds = s->iso_seed + lo, *edge = s->iso_edge + 2 * (size_t)st[lo];
+    int *size_of = s->iso_size;
+    unsigned char *touch_of = s->iso_touch;
+    size_t ns = 0, ne = 0;
+    for (size_t i = lo; i < hi; i++)
         unk[i] = (fmps_carries_pressure(v->role[i]) && !fs[i]) ? -1 : -2; /* -1 unvisited unknown */
-    for (size_t seed = 0; seed < n; seed++) {
+    for (size_t seed = lo; seed < hi; seed++) {
         if (unk[seed] != -1)
             continue;
-        size_t top = 0, size = 0, first = 0;
+        size_t top = 0, size = 0;
         bool touches = false;
         stack[top++] = (int)seed;
-        unk[seed] = -3; /* visited in this group */
-        /* The group's members are recorded in part[] for a possible relabel. */
+        unk[seed] = -3;
         while (top > 0) {
             size_t i = (size_t)stack[--top];
-            part[first + size++] = (mps_index)i;
+            label[i] = (mps_index)seed;
+            size++;
             for (mps_index k = st[i]; k < st[i + 1]; k++) {
                 size_t j = (size_t)ix[k];
                 if (coef[k] < 0.0) /* no pressure at j, or outside the support */
                     continue;
                 if (fs[j])
                     touches = true;
-                else if (unk[j] == -1) {
+                else if (j < lo || j >= hi) {
+                    if (j >= hi) { /* each pair between two ranges once: from the earlier one */
+                        edge[2 * ne] = (int)seed;
+                        edge[2 * ne + 1] = (int)j;
+                        ne++;
+                    }
+                } else if (unk[j] == -1) {
                     unk[j] = -3;
                     stack[top++] = (int)j;
                 }
             }
         }
-        for (size_t k = 0; k < size; k++)
-            unk[part[k]] = -4; /* done */
-        if (touches || s->o.sound_speed > 0.0)
-            continue;
-        if ((double)size > FMPS_ISOLATED_MAX_SUPPORTS * s->o.n0_count)
-            return mps_err_set(e, MPS_ERR_NUMERIC,
-                               "fluid.mps: %zu particles around particle index %zu form a closed region "
-                               "with no free surface: the pressure Poisson equation is singular. Give "
-                               "[fluid] sound_speed > 0 (artificial compressibility) for closed tanks",
-                               size, (size_t)part[0]);
-        for (size_t k = 0; k < size; k++)
-            fs[part[k]] = 1;
-        *n_isolated += size;
+        seeds[ns++] = (int)seed;
+        size_of[seed] = (int)size;
+        touch_of[seed] = touches;
     }
+    *nseeds = ns;
+    *nedges = ne;
+}
+
+static int group_root(int *parent, int a)
+{
+    while (parent[a] != a) {
+        parent[a] = parent[parent[a]];
+        a = parent[a];
+    }
+    return a;
+}
+
+static mps_status ensure_iso(fmps_ppe *s, const fmps_view *v, size_t threads, mps_err *e)
+{
+    size_t need = 2 * (size_t)v->nl->start[v->n] + 2;
+    if (need > s->iso_edge_cap || !s->iso_edge) {
+        mps_free(s->iso_edge);
+        s->iso_edge_cap = need + need / 4;
+        if (!(s->iso_edge = mps_alloc(s->iso_edge_cap * sizeof(int))))
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE isolated groups)");
+    }
+    if (3 * threads > s->iso_count_cap) { /* per thread: seeds, pairs, first row */
+        mps_free(s->iso_count);
+        s->iso_count_cap = 3 * threads;
+        if (!(s->iso_count = mps_alloc(s->iso_count_cap * sizeof(size_t))))
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE isolated groups)");
+    }
+    return MPS_OK;
+}
+
+/* Groups of unknowns without Dirichlet contact become Dirichlet (p = 0): ISOLATED_PAR. */
+static mps_status detach_isolated(fmps_ppe *s, const fmps_view *v, int32_t *fs, size_t *n_isolated,
+                                  mps_err *e)
+{
+    size_t n = v->n, threads = n > FMPS_PAR_MIN ? (size_t)omp_get_max_threads() : 1, nt = 1;
+    *n_isolated = 0;
+    if (s->o.sound_speed > 0.0) /* artificial compressibility: no group makes the matrix singular */
+        return MPS_OK;
+    MPS_TRY(ensure_iso(s, v, threads, e));
+    size_t *count = s->iso_count, *lo_of = s->iso_count + 2 * threads;
+#pragma omp parallel if (n > FMPS_PAR_MIN)
+    {
+        size_t lo, hi, t = (size_t)omp_get_thread_num();
+        fmps_thread_rows(v, &lo, &hi);
+        lo_of[t] = lo;
+        local_groups(s, v, fs, lo, hi, &count[2 * t], &count[2 * t + 1]);
+#pragma omp masked
+        nt = (size_t)omp_get_num_threads();
+    }
+    /* (2) join along the cross-range pairs; parent[] over the seeds (comp, the stacks' space) */
+    int *parent = s->comp, *size_of = s->iso_size;
+    unsigned char *touch_of = s->iso_touch;
+    const mps_index *label = s->part;
+    bool joined = false;
+    for (size_t t = 0; t < nt; t++)
+        for (size_t k = 0; k < count[2 * t]; k++) {
+            int seed = s->iso_seed[lo_of[t] + k];
+            parent[seed] = seed;
+        }
+    for (size_t t = 0; t < nt; t++) {
+        const int *edge = s->iso_edge + 2 * (size_t)v->nl->start[lo_of[t]];
+        for (size_t k = 0; k < count[2 * t + 1]; k++) {
+            int a = group_root(parent, edge[2 * k]), b = group_root(parent, (int)label[edge[2 * k + 1]]);
+            if (a != b) {
+                parent[a > b ? a : b] = a < b ? a : b;
+                joined = true;
+            }
+        }
+    }
+    /* sizes and contact onto the roots; then the untouched groups in seed order */
+    bool any = false;
+    for (size_t t = 0; t < nt; t++)
+        for (size_t k = 0; k < count[2 * t]; k++) {
+            int seed = s->iso_seed[lo_of[t] + k], root = joined ? group_root(parent, seed) : seed;
+            parent[seed] = root;
+            if (root != seed) {
+                size_of[root] += size_of[seed];
+                touch_of[root] |= touch_of[seed];
+            }
+        }
+    for (size_t t = 0; t < nt; t++)
+        for (size_t k = 0; k < count[2 * t]; k++) {
+            int seed = s->iso_seed[lo_of[t] + k];
+            if (parent[seed] != seed || touch_of[seed])
+                continue;
+            size_t size = (size_t)size_of[seed];
+            if ((double)size > FMPS_ISOLATED_MAX_SUPPORTS * s->o.n0_count)
+                return mps_err_set(e, MPS_ERR_NUMERIC,
+                                   "fluid.mps: %zu particles around particle index %d form a closed region "
+                                   "with no free surface: the pressure Poisson equation is singular. Give "
+                                   "[fluid] sound_speed > 0 (artificial compressibility) for closed tanks",
+                                   size, seed);
+            *n_isolated += size;
+            any = true;
+        }
+    if (!any)
+        return MPS_OK;
+    for (size_t i = 0; i < n; i++) /* the members of the untouched groups (parent[]: root of each seed) */
+        if (s->unk[i] == -3) {
+            int root = parent[label[i]];
+            if (!touch_of[root])
+                fs[i] = 1;
+        }
     return MPS_OK;
 }
 

@@ -24,6 +24,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "fmps.h"
 #include "test_check.h"
 
@@ -622,6 +626,95 @@ static void test_free_surface(void)
     }
 }
 
+/* A k x k block of fluid at (x0, y0), closed in by 3 layers of dummy particles: full number
+ * density, no free surface, no pressure-carrying neighbour outside (a pocket). Its fluid
+ * particles are split between the start of the cloud (the first half, indices from 0) and
+ * its end, so that a search split by index ranges meets the pocket in several pieces. */
+static void pocket(cloud *c, mps_real d, int k, mps_real x0, mps_real y0, bool first_half)
+{
+    int half = k * k / 2, m = 0;
+    for (int a = -3; a < k + 3; a++)
+        for (int b = -3; b < k + 3; b++) {
+            bool fluid = a >= 0 && a < k && b >= 0 && b < k;
+            if (fluid && (m++ < half) == first_half)
+                cloud_add(c, x0 + a * d, y0 + b * d, d, MPS_ROLE_FLUID);
+            else if (!fluid && !first_half)
+                cloud_add(c, x0 + a * d, y0 + b * d, d, MPS_ROLE_DUMMY);
+        }
+}
+
+/* Isolated groups (detach_isolated, ISOLATED_PAR): an open tank of 4,000 fluid particles (so
+ * that the search runs on a team: > 4,096 particles) with a pocket of k x k fluid particles far
+ * from it. A pocket of 9 (at most FMPS_ISOLATED_MAX_SUPPORTS = 2 supports of n0_count = 20) is
+ * a detached drop: all its particles, and no others below the tank's top rows, become
+ * Dirichlet; one of 49 is a closed region: the assembly fails and names the pocket's lowest
+ * index (0) and its size. The same for 1, 2 and 3 threads. */
+static void test_isolated(void)
+{
+    const mps_real d = 0.01;
+    const int nw = 80, nh = 50;
+    fmps_opts o = plugin_support_opts();
+    o.fs_aux = FMPS_FS_NONE; /* n < beta n0 alone: the pocket's fluid has n = n0 */
+    int ks[2] = {3, 7};
+    for (int c_ = 0; c_ < 2; c_++) {
+        int k = ks[c_];
+        cloud c = {0};
+        mps_real x0 = (nw + 20) * d, y0 = 0.2;
+        pocket(&c, d, k, x0, y0, true);
+        size_t first_tank = c.n;
+        build_tank(&c, d, nw, nh, nh + 8);
+        pocket(&c, d, k, x0, y0, false);
+        size_t n = c.n;
+        mps_real *nd = calloc(n, sizeof *nd), *cnt = calloc(n, sizeof *cnt), *zero = calloc(n, sizeof *zero);
+        fmps_view v = cloud_view(&c, &o);
+        fmps_number_density(&o, &v, nd, cnt);
+        fmps_ppe_in in = {.dt = 1e-3, .nd = nd, .count = cnt, .dndt = zero, .nd_k = nd, .dndt_k = zero};
+        int32_t *fs = calloc(n, sizeof *fs);
+#ifdef _OPENMP
+        int max_t = omp_get_max_threads();
+        for (int nt = 1; nt <= 3; nt++) {
+            omp_set_num_threads(nt);
+#else
+        for (int nt = 1; nt <= 1; nt++) {
+#endif
+            fmps_ppe *s = NULL;
+            mps_err e = {0};
+            fmps_ppe_create(&s, &o, &e);
+            mps_status rc = fmps_ppe_assemble(s, &v, &in, fs, &e);
+            if (k == 3) {
+                CHECK(rc == MPS_OK, "isolated, %d threads: assembly failed: %s", nt, e.msg);
+                int pocket_fs = 0, tank_inner_fs = 0;
+                for (size_t i = 0; i < n; i++) {
+                    if (c.role[i] != MPS_ROLE_FLUID)
+                        continue;
+                    if (i < first_tank || c.pos[2 * i] > nw * d)
+                        pocket_fs += fs[i] != 0;
+                    else if (c.pos[2 * i + 1] < (nh - 3) * d)
+                        tank_inner_fs += fs[i] != 0;
+                }
+                CHECK(pocket_fs == k * k, "isolated, %d threads: %d of the pocket's %d particles detached", nt,
+                      pocket_fs, k * k);
+                CHECK(tank_inner_fs == 0, "isolated, %d threads: %d tank particles below the top rows detached", nt,
+                      tank_inner_fs);
+            } else {
+                char want[96];
+                snprintf(want, sizeof want, "%d particles around particle index 0 form a closed region", k * k);
+                CHECK(rc == MPS_ERR_NUMERIC && strstr(e.msg, want),
+                      "closed pocket, %d threads: status %d, message \"%s\" (want \"%s\")", nt, (int)rc, e.msg, want);
+            }
+            fmps_ppe_destroy(&s);
+        }
+#ifdef _OPENMP
+        omp_set_num_threads(max_t);
+#endif
+        free(fs);
+        free(nd);
+        free(cnt);
+        free(zero);
+        cloud_free(&c);
+    }
+}
+
 /* Two particles at separation sep (in d) on the x axis with velocities u0, u1. */
 static void collide_pair(mps_real sep, mps_real u0, mps_real u1, int role1, mps_real out[2])
 {
@@ -814,6 +907,7 @@ int main(void)
     test_ppe();
     test_hydrostatic(FMPS_SOURCE_HS, 1, 1, 1, 1);
     test_free_surface();
+    test_isolated();
     test_collision();
     test_structure_dndt();
     test_multires();
