@@ -16,7 +16,8 @@
  *     fresh hierarchy (a wrong row mapping would lose the coarse correction);
  *  7. the team application (fmps_amg_forward_block + fmps_amg_team_finish inside one
  *     parallel region, as the PPE's CG calls it) gives the bits of fmps_amg_apply with
- *     1, 2 and 3 threads. */
+ *     1, 2 and 3 threads, also for a kept hierarchy on a remapped matrix and back (its
+ *     per-thread halos and vectors rebuilt for another row count). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -378,6 +379,7 @@ static void test_reuse(void)
     double s12 = dot(r1, z2, n2), s21 = dot(r2, z1, n2);
     CHECK(fabs(s12 - s21) < 1e-10 * sqrt(dot(r1, z1, n2) * dot(r2, z2, n2)), "reuse: stale M^-1 not symmetric");
     CHECK(dot(r1, z1, n2) > 0.0 && dot(r2, z2, n2) > 0.0, "reuse: stale M^-1 not positive");
+    check_team(stale, n2, r2, "reuse (stale hierarchy)", m); /* the team V-cycle with a remapped finest level */
 #ifdef _OPENMP
     int nt = omp_get_max_threads();
     omp_set_num_threads(2);
@@ -406,6 +408,7 @@ static void test_reuse(void)
     CHECK(fmps_amg_reuse(stale, &A1, ord1, &mapped, &ok, &e) == MPS_OK && ok && mapped == n1, "reuse: back to A1");
     fmps_amg_apply(stale, q1, y2);
     CHECK(memcmp(y1, y2, n1 * sizeof(double)) == 0, "reuse: the hierarchy reused for its own matrix differs");
+    check_team(stale, n1, q1, "reuse (back to A1)", m); /* its team vectors and halos now for another row count */
     printf("reuse: %zu of %zu rows mapped, %d iterations with the stale hierarchy (%d mapped by position), %d with "
            "a fresh one, max error %.2g\n",
            expect, n2, its, itw, itf, err);
