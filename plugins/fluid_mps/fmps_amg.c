@@ -1166,26 +1166,29 @@ mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e)
 static amg_team_ws *team_ws(fmps_amg *a) { return &a->ws[omp_get_thread_num()]; }
 
 /* The halo of this thread on each team level: the rows outside its blocks that its rows of
- * S couple to (the backward sweep's off-block reads), each listed once. */
+ * S couple to (the backward sweep's off-block reads), each listed once. Only a row's
+ * entries outside its own block ([ptr, lpos) and [hpos, end)) can lie outside the thread's
+ * rows. */
 void fmps_amg_team_begin(fmps_amg *a)
 {
     amg_team_ws *w = team_ws(a);
     w->stamp++;
     for (int l = 0; l < a->nlev && team_level(a, l); l++) {
         const amg_level *L = &a->lev[l];
-        const int *ptr = L->S.ptr, *idx = L->S.idx;
+        const int *ptr = L->S.ptr, *idx = L->S.idx, *lpos = L->lpos, *hpos = L->hpos;
         int *mark = w->mark[l], *halo = w->halo[l], stamp = w->stamp;
         size_t n = L->S.n, blo, bhi, nh = 0;
         fmps_amg_team_blocks(n, &blo, &bhi);
         size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
         for (size_t i = lo; i < hi; i++)
-            for (int k = ptr[i]; k < ptr[i + 1]; k++) {
-                size_t c = (size_t)idx[k];
-                if ((c < lo || c >= hi) && mark[c] != stamp) {
-                    mark[c] = stamp;
-                    halo[nh++] = (int)c;
+            for (int part = 0; part < 2; part++)
+                for (int k = part ? hpos[i] : ptr[i], k1 = part ? ptr[i + 1] : lpos[i]; k < k1; k++) {
+                    size_t c = (size_t)idx[k];
+                    if ((c < lo || c >= hi) && mark[c] != stamp) {
+                        mark[c] = stamp;
+                        halo[nh++] = (int)c;
+                    }
                 }
-            }
         w->halo_n[l] = nh;
     }
 }
