@@ -1047,37 +1047,22 @@ static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, co
     return team_product(s, blo, bhi, cd, d, NULL);
 }
 
-/* DIRECTION_BY_ALL: d = z + beta d (the first: d = z) on the rows [lo, hi) this thread's
- * matrix-vector product reads (its own and their columns), in its private d: no barrier
- * between the direction and the product. Every thread forms each row it needs with the
- * same operation, so the rows two threads share hold the same bits in both. (The first
- * direction was z + 0 d; a copy differs only for z = -0.0, where the sign of a zero
- * changes no sum.) */
-static PHASE_NOINLINE void team_direction(const fmps_ppe *s, size_t lo, size_t hi, bool first, double beta, double *d)
+/* DIRECTION_BY_ALL: d = z + beta d (the first: d = z) on all rows, by every thread into its
+ * private d: no barrier between the direction and the matrix-vector product. Every thread
+ * forms each row with the same operation, so all copies hold the same bits. All rows, not
+ * only those the thread's product reads: d.q's chunks are continued over the next thread's
+ * rows (CHUNK_EXACT), and on this case the product's rows span nearly all rows anyway (the
+ * walls, stored after the fluid, couple to fluid rows everywhere). (The first direction was
+ * z + 0 d; a copy differs only for z = -0.0, where the sign of a zero changes no sum.) */
+static PHASE_NOINLINE void team_direction(const fmps_ppe *s, bool first, double beta, double *d)
 {
     const double *z = s->z;
+    size_t nu = s->nu;
     if (first)
-        memcpy(d + lo, z + lo, (hi - lo) * sizeof(double));
+        memcpy(d, z, nu * sizeof(double));
     else
-        for (size_t u = lo; u < hi; u++)
+        for (size_t u = 0; u < nu; u++)
             d[u] = z[u] + beta * d[u];
-}
-
-/* [lo, hi): the rows this thread's matrix-vector product reads (its blocks' rows and their
- * columns; rows are sorted, the diagonal among them). */
-static void product_rows(const fmps_ppe *s, size_t blo, size_t bhi, size_t *lo, size_t *hi)
-{
-    size_t r0 = blo * FMPS_AMG_BLOCK, r1 = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
-    *lo = r0;
-    *hi = r1;
-    for (size_t u = r0; u < r1; u++) {
-        int k0 = s->colp[u], k1 = s->colp[u + 1];
-        if (k1 > k0) {
-            size_t c0 = (size_t)s->rowi[k0], c1 = (size_t)s->rowi[k1 - 1] + 1;
-            *lo = c0 < *lo ? c0 : *lo;
-            *hi = c1 > *hi ? c1 : *hi;
-        }
-    }
 }
 
 /* ||A x - b|| with residual_norm's bits, on the team (the final check of a solve). */
@@ -1095,15 +1080,14 @@ static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
     const chunk_dot rr = {s->parts, s->part_end}, rz_dot = {s->parts + nc, s->part_end + nc},
                     dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc},
                     check = {s->parts + 3 * nc, s->part_end + 3 * nc};
-    size_t t = (size_t)omp_get_thread_num(), dlo, dhi;
+    size_t t = (size_t)omp_get_thread_num();
     double *d = t == 0 ? s->d : s->dteam[t];
     fmps_amg_team_blocks(nu, &blo, &bhi);
-    product_rows(s, blo, bhi, &dlo, &dhi);
     if (kind == PRECOND_AMG)
         fmps_amg_team_begin(s->amg);
     double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, d, &rr));
     double rz = team_precond(s, kind, blo, bhi, &rz_dot), dq = 1.0;
-    team_direction(s, dlo, dhi, true, 0.0, d);
+    team_direction(s, true, 0.0, d);
     long it = 0;
     while (rn > tol && it < s->o.pcg_maxiter) {
         dq = team_matvec(s, blo, bhi, d, &dq_dot);
@@ -1115,7 +1099,7 @@ static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
             break;
         double rz1 = team_precond(s, kind, blo, bhi, &rz_dot), beta = rz1 / rz;
         rz = rz1;
-        team_direction(s, dlo, dhi, false, beta, d);
+        team_direction(s, false, beta, d);
     }
     double true_rn = team_true_residual(s, blo, bhi, &check);
 #pragma omp masked

@@ -643,7 +643,7 @@ static void pocket(cloud *c, mps_real d, int k, mps_real x0, mps_real y0, bool f
         }
 }
 
-/* Isolated groups (detach_isolated, ISOLATED_PAR): an open tank of 4,000 fluid particles (so
+/* Isolated groups (detach_isolated, ISOLATED_PAR), and the team CG on the result: an open tank of 4,000 fluid particles (so
  * that the search runs on a team: > 4,096 particles) with a pocket of k x k fluid particles far
  * from it. A pocket of 9 (at most FMPS_ISOLATED_MAX_SUPPORTS = 2 supports of n0_count = 20) is
  * a detached drop: all its particles, and no others below the tank's top rows, become
@@ -655,6 +655,9 @@ static void test_isolated(void)
     const int nw = 80, nh = 50;
     fmps_opts o = plugin_support_opts();
     o.fs_aux = FMPS_FS_NONE; /* n < beta n0 alone: the pocket's fluid has n = n0 */
+    o.solver = FMPS_SOLVER_PCG;
+    o.pcg_precond = FMPS_PRECOND_AMG;
+    o.pcg_tol = 1e-8;
     int ks[2] = {3, 7};
     for (int c_ = 0; c_ < 2; c_++) {
         int k = ks[c_];
@@ -668,7 +671,10 @@ static void test_isolated(void)
         mps_real *nd = calloc(n, sizeof *nd), *cnt = calloc(n, sizeof *cnt), *zero = calloc(n, sizeof *zero);
         fmps_view v = cloud_view(&c, &o);
         fmps_number_density(&o, &v, nd, cnt);
-        fmps_ppe_in in = {.dt = 1e-3, .nd = nd, .count = cnt, .dndt = zero, .nd_k = nd, .dndt_k = zero};
+        mps_real *src = calloc(n, sizeof *src), *p = calloc(n, sizeof *p), *p1 = calloc(n, sizeof *p1);
+        for (size_t i = 0; i < n; i++)
+            src[i] = sin(0.37 * (double)i); /* a source that varies from row to row */
+        fmps_ppe_in in = {.dt = 1e-3, .nd = nd, .count = cnt, .dndt = src, .nd_k = nd, .dndt_k = zero};
         int32_t *fs = calloc(n, sizeof *fs);
 #ifdef _OPENMP
         int max_t = omp_get_max_threads();
@@ -683,6 +689,21 @@ static void test_isolated(void)
             mps_status rc = fmps_ppe_assemble(s, &v, &in, fs, &e);
             if (k == 3) {
                 CHECK(rc == MPS_OK, "isolated, %d threads: assembly failed: %s", nt, e.msg);
+                /* The PCG + AMG solve of this system (> 4,096 unknowns: the CG's team region is
+                 * active) is the same bit for bit for any thread count (PCG_TEAM, CHUNK_EXACT,
+                 * DIRECTION_BY_ALL, TEAM_VCYCLE), from a source that varies from row to row. */
+                fmps_ppe_stats st;
+                for (size_t i = 0; i < n; i++)
+                    p[i] = 0.0;
+                rc = fmps_ppe_solve(s, &v, p, &st, &e);
+                CHECK(rc == MPS_OK && st.unknowns > 4096 && st.residual <= o.pcg_tol,
+                      "isolated, %d threads: solve failed (%zu unknowns, residual %g): %s", nt, st.unknowns, st.residual,
+                      e.msg);
+                if (nt == 1)
+                    memcpy(p1, p, n * sizeof *p);
+                else
+                    CHECK(memcmp(p1, p, n * sizeof *p) == 0, "isolated: the PCG solve with %d threads differs from one thread's",
+                          nt);
                 int pocket_fs = 0, tank_inner_fs = 0;
                 for (size_t i = 0; i < n; i++) {
                     if (c.role[i] != MPS_ROLE_FLUID)
@@ -711,6 +732,9 @@ static void test_isolated(void)
         free(nd);
         free(cnt);
         free(zero);
+        free(src);
+        free(p);
+        free(p1);
         cloud_free(&c);
     }
 }
