@@ -103,10 +103,9 @@ typedef struct amg_build {
 } amg_build;
 
 /* TEAM_WS: one thread's private vectors of the team V-cycle. y[l]: the prolongated x of a
- * team level on the thread's rows and on its halo (the other rows its backward sweep reads);
- * b, x, r: the vectors of the coarse levels, which every thread of the team runs itself. */
+ * team level on the thread's rows and on its halo (the other rows its backward sweep reads). */
 typedef struct amg_team_ws {
-    double *y[FMPS_AMG_MAX_LEVELS], *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *r[FMPS_AMG_MAX_LEVELS];
+    double *y[FMPS_AMG_MAX_LEVELS];
     int *halo[FMPS_AMG_MAX_LEVELS], *mark[FMPS_AMG_MAX_LEVELS]; /* halo rows; row -> stamp of the last listing */
     size_t cap[FMPS_AMG_MAX_LEVELS], halo_n[FMPS_AMG_MAX_LEVELS];
     int stamp; /* of the last listing, only ever incremented: fresh marks (0) are never current */
@@ -214,9 +213,6 @@ void fmps_amg_destroy(fmps_amg **pa)
     for (size_t t = 0; t < a->ws_count; t++)
         for (int l = 0; l < FMPS_AMG_MAX_LEVELS; l++) {
             mps_free(a->ws[t].y[l]);
-            mps_free(a->ws[t].b[l]);
-            mps_free(a->ws[t].x[l]);
-            mps_free(a->ws[t].r[l]);
             mps_free(a->ws[t].halo[l]);
             mps_free(a->ws[t].mark[l]);
         }
@@ -891,7 +887,7 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 
 /* ---- application ------------------------------------------------------------- */
 /* SERIAL_SMALL: a loop of a level of at most FMPS_AMG_PAR_MIN rows, or one inside a team
- * (the coarse levels every thread runs itself, COARSE_BY_ALL), runs as a plain loop: a
+ * (the coarse levels in the team's single, COARSE_SINGLE), runs as a plain loop: a
  * parallel region with a false if clause still costs libgomp a team of one per loop. */
 static bool amg_parallel(size_t n) { return n > FMPS_AMG_PAR_MIN && !omp_in_parallel(); }
 
@@ -1103,18 +1099,17 @@ void fmps_amg_apply(fmps_amg *a, const double *r, double *z)
  * team level's blocks in every phase, and the phases are separated by barriers instead
  * of a fork and a join per loop. Team levels: the finest, and any other but the last
  * with more than FMPS_AMG_PAR_MIN rows. Per V-cycle on the Lobovsky case (7,200 ->
- * 800 -> 95 rows) there are 3 barriers: after the forward sweep (the caller's), after the
- * residual and after the restriction (split among the threads: done by every thread, the
- * whole restriction cost more than the barrier, docs/performance-fluid.md, "Eighth
- * round"). The rest runs without one:
- * * COARSE_BY_ALL: below the last team level every thread runs the coarse V-cycle itself,
- *   into its private vectors (TEAM_WS), the same operations in the same order as
- *   fmps_amg_apply's: no barrier after a coarse solve on one thread while the others
- *   sleep (800 + 95 rows).
+ * 800 -> 95 rows) there are 4 barriers: after the forward sweep (the caller's), after the
+ * residual, after the restriction (split among the threads) and after the coarse levels:
+ * * COARSE_SINGLE: the levels below the last team level are run by one thread of the team
+ *   (`omp single`). Run by every thread into private vectors instead (no barrier after
+ *   them), the Courant-0.4 Lobovsky run with two threads took 13.7-15.7 s against
+ *   11.7-15.1 s, with 12 % more CPU time (docs/performance-fluid.md, "Eighth round"); the
+ *   whole restriction on every thread (no barrier before them) cost more than it saved.
  * * PROLONG_IN_BACKWARD: the forward sweep's x goes to the level's f, which no thread
  *   overwrites, so each thread forms the prolongated y = f + P x_c itself on the rows its
  *   backward sweep reads (its own and its halo: the other rows its rows of S couple to),
- *   into a private vector, and sweeps its blocks at once: no barrier between the
+ *   into a private vector (TEAM_WS), and sweeps its blocks at once: no barrier between the
  *   prolongation and the backward sweep. */
 void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
 {
@@ -1143,17 +1138,15 @@ mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e)
         a->ws_count = threads;
     }
     for (size_t t = 0; t < a->ws_count; t++)
-        for (int l = 0; l < a->nlev; l++) {
+        for (int l = 0; l < a->nlev && team_level(a, l); l++) {
             amg_team_ws *w = &a->ws[t];
             size_t n = a->lev[l].A.n;
             if (n <= w->cap[l] && w->y[l])
                 continue;
-            double **dv[] = {&w->y[l], &w->b[l], &w->x[l], &w->r[l]};
-            for (int k = 0; k < 4; k++) {
-                mps_free(*dv[k]);
-                if (!(*dv[k] = mps_alloc((n + 1) * sizeof(double))))
-                    return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
-            }
+            n += n / 8 + 16; /* room to grow: the PPE's row count changes every step */
+            mps_free(w->y[l]);
+            if (!(w->y[l] = mps_alloc((n + 1) * sizeof(double))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
             mps_free(w->halo[l]);
             mps_free(w->mark[l]);
             if (!(w->halo[l] = mps_alloc((n + 1) * sizeof(int))) || !(w->mark[l] = mps_alloc((n + 1) * sizeof(int))))
@@ -1288,8 +1281,8 @@ static TEAM_PHASE void team_backward(const amg_level *L, const double *b, const 
 }
 
 /* The coarse correction of team level l below its residual r (complete): the next level's
- * x, by the team (a team level: it ends with a barrier) or by this thread alone
- * (COARSE_BY_ALL: into its private vectors). */
+ * x, by the team (a team level: it ends with a barrier) or by one thread of the team
+ * (COARSE_SINGLE). */
 static const double *team_coarse(fmps_amg *a, int l, const double *r)
 {
     amg_level *L = &a->lev[l], *C = &a->lev[l + 1];
@@ -1298,10 +1291,16 @@ static const double *team_coarse(fmps_amg *a, int l, const double *r)
         team_vcycle(a, l + 1, C->b, C->x);
         return C->x;
     }
-    amg_team_ws *w = team_ws(a);
+    double *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *rr[FMPS_AMG_MAX_LEVELS];
+    for (int k = 0; k < a->nlev; k++) {
+        b[k] = a->lev[k].b;
+        x[k] = a->lev[k].x;
+        rr[k] = a->lev[k].r;
+    }
     team_restrict(L, r, C->b);
-    vcycle(a, l + 1, C->b, w->x[l + 1], &(vc_vectors){w->b, w->x, w->r});
-    return w->x[l + 1];
+#pragma omp single
+    vcycle(a, l + 1, C->b, C->x, &(vc_vectors){b, x, rr}); /* ends with the single's barrier */
+    return C->x;
 }
 
 /* The V-cycle of team level l after its forward sweep into L->f (all blocks, then a
