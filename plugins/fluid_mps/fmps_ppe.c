@@ -867,10 +867,12 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
  * The whole CG loop runs inside one parallel region: every vector loop is split into the
  * AMG smoother's fixed blocks of FMPS_AMG_BLOCK rows, each thread takes the same
  * contiguous share of them in every phase (fmps_amg_team_blocks), and the phases are
- * separated by barriers, 8 per iteration with AMG (matrix-vector product and d.Aq; update
- * and ||r||^2 with the V-cycle's first sweep on the same blocks; 4 inside the V-cycle; r.z;
- * the new direction), where a fork and a join per loop cost 18 (docs/performance-fluid.md,
- * "Fifth round").
+ * separated by barriers, 6 per iteration with AMG (matrix-vector product and d.Aq; update
+ * and ||r||^2 with the V-cycle's first sweep on the same blocks; 3 inside the V-cycle:
+ * residual, restriction, coarse levels; the backward sweep with r.z), where a fork and a
+ * join per loop cost 18 (docs/performance-fluid.md, "Fifth round"; 8 barriers before the
+ * "Eighth round": the new direction has none, DIRECTION_BY_ALL, nor the prolongation,
+ * PROLONG_IN_BACKWARD in fmps_amg.c).
  *
  * CHUNK_EXACT: the dot products have the bits of fmps_dot (a sequential sum over each
  * fixed chunk of FMPS_DOT_CHUNK rows, the chunks' sums added in order), whatever the
