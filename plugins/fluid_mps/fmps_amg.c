@@ -85,6 +85,7 @@ typedef struct amg_level {
     amg_mat sm;
     amg_mat sm_rows; /* scratch of build_smoother_matrix: each row of A_S at A's row start */
     double *diag, *dinv, *sdinv, *x, *b, *r; /* diagonal of A and its inverse; 1 / diagonal of S */
+    double *f; /* the team's forward sweep from zero (TEAM_VCYCLE: no thread overwrites it before the backward sweep) */
     int *agg, *dpos; /* aggregate of each row; position of the diagonal in each (sorted) row */
     int *lpos, *hpos; /* each row's entries of S in its own smoother block: [lpos, hpos); dpos: S's diagonal */
     unsigned char *link; /* per entry: LINK_WEAK, LINK_STRONG or LINK_FILTER (strong and kept in A_F) */
@@ -101,8 +102,19 @@ typedef struct amg_build {
     bool valid;
 } amg_build;
 
+/* TEAM_WS: one thread's private vectors of the team V-cycle. y[l]: the prolongated x of a
+ * team level on the thread's rows and on its halo (the other rows its backward sweep reads). */
+typedef struct amg_team_ws {
+    double *y[FMPS_AMG_MAX_LEVELS];
+    int *halo[FMPS_AMG_MAX_LEVELS], *mark[FMPS_AMG_MAX_LEVELS]; /* halo rows; row -> stamp of the last listing */
+    size_t cap[FMPS_AMG_MAX_LEVELS], halo_n[FMPS_AMG_MAX_LEVELS];
+    int stamp; /* of the last listing, only ever incremented: fresh marks (0) are never current */
+} amg_team_ws;
+
 struct fmps_amg {
     int nlev;
+    amg_team_ws *ws; /* per thread of the team (fmps_amg_team_reserve) */
+    size_t ws_count;
     amg_build built;
     amg_level lev[FMPS_AMG_MAX_LEVELS];
     amg_mat AP;            /* setup scratch: A P */
@@ -149,8 +161,8 @@ static bool level_vectors(amg_level *L, size_t n)
 {
     if (n <= L->vcap && L->x)
         return true;
-    double **dv[] = {&L->diag, &L->dinv, &L->sdinv, &L->x, &L->b, &L->r};
-    for (int k = 0; k < 6; k++) {
+    double **dv[] = {&L->diag, &L->dinv, &L->sdinv, &L->x, &L->b, &L->r, &L->f};
+    for (int k = 0; k < 7; k++) {
         mps_free(*dv[k]);
         if (!(*dv[k] = mps_alloc((n + 1) * sizeof(double))))
             return false;
@@ -191,12 +203,20 @@ void fmps_amg_destroy(fmps_amg **pa)
         mps_free(L->x);
         mps_free(L->b);
         mps_free(L->r);
+        mps_free(L->f);
         mps_free(L->agg);
         mps_free(L->dpos);
         mps_free(L->lpos);
         mps_free(L->hpos);
         mps_free(L->link);
     }
+    for (size_t t = 0; t < a->ws_count; t++)
+        for (int l = 0; l < FMPS_AMG_MAX_LEVELS; l++) {
+            mps_free(a->ws[t].y[l]);
+            mps_free(a->ws[t].halo[l]);
+            mps_free(a->ws[t].mark[l]);
+        }
+    mps_free(a->ws);
     mat_free(&a->AP);
     mat_free(&a->built.A);
     mat_free(&a->built.P);
@@ -866,6 +886,11 @@ mps_status fmps_amg_load(fmps_amg *a, mps_blob *b, const char *prefix, mps_err *
 }
 
 /* ---- application ------------------------------------------------------------- */
+/* SERIAL_SMALL: a loop of a level of at most FMPS_AMG_PAR_MIN rows, or one inside a team
+ * (the coarse levels in the team's single, COARSE_SINGLE), runs as a plain loop: a
+ * parallel region with a false if clause still costs libgomp a team of one per loop. */
+static bool amg_parallel(size_t n) { return n > FMPS_AMG_PAR_MIN && !omp_in_parallel(); }
+
 /* Forward Gauss-Seidel from x = 0 on one block: x_j = 0 for j > i and outside the
  * block, so only the block's strict lower part is touched: x = (D + L_B)^-1 b. */
 static AMG_INLINE void forward_block(const amg_level *L, size_t blk, const double *b, double *x)
@@ -885,7 +910,12 @@ static AMG_INLINE void forward_block(const amg_level *L, size_t blk, const doubl
 static void gs_forward_from_zero(const amg_level *L, const double *b, double *x)
 {
     size_t n = L->S.n, nb = block_count(n);
-#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
+    if (!amg_parallel(n)) {
+        for (size_t blk = 0; blk < nb; blk++)
+            forward_block(L, blk, b, x);
+        return;
+    }
+#pragma omp parallel for schedule(dynamic, 1) /* see BLOCK_SCHEDULE */
     for (size_t blk = 0; blk < nb; blk++)
         forward_block(L, blk, b, x);
 }
@@ -908,7 +938,11 @@ static AMG_INLINE void residual_rows(const amg_level *L, const double *x, double
 static void residual_after_forward(const amg_level *L, const double *x, double *r)
 {
     size_t n = L->S.n;
-#pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(n)) {
+        residual_rows(L, x, r, 0, n);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++)
         residual_rows(L, x, r, i, i + 1);
 }
@@ -946,10 +980,17 @@ static AMG_INLINE void backward_block(const amg_level *L, size_t blk, const doub
 static void gs_backward(const amg_level *L, const double *b, double *x, double *t)
 {
     size_t n = L->S.n, nb = block_count(n);
-#pragma omp parallel for schedule(static) if (n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(n)) {
+        for (size_t i = 0; i < n; i++)
+            t[i] = backward_offblock(L, b, x, i);
+        for (size_t blk = 0; blk < nb; blk++)
+            backward_block(L, blk, t + blk * FMPS_AMG_BLOCK, x);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < n; i++)
         t[i] = backward_offblock(L, b, x, i);
-#pragma omp parallel for schedule(dynamic, 1) if (n > FMPS_AMG_PAR_MIN) /* see BLOCK_SCHEDULE */
+#pragma omp parallel for schedule(dynamic, 1) /* see BLOCK_SCHEDULE */
     for (size_t blk = 0; blk < nb; blk++)
         backward_block(L, blk, t + blk * FMPS_AMG_BLOCK, x);
 }
@@ -984,7 +1025,12 @@ static AMG_INLINE double restrict_row(const amg_level *L, const double *r, size_
 
 static void restrict_residual(const amg_level *L, const double *r, double *bc)
 {
-#pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(L->A.n)) {
+        for (size_t c = 0; c < L->R.n; c++)
+            bc[c] = restrict_row(L, r, c);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t c = 0; c < L->R.n; c++)
         bc[c] = restrict_row(L, r, c);
 }
@@ -1001,12 +1047,23 @@ static AMG_INLINE double prolongate_row(const amg_level *L, const double *xc, si
 
 static void prolongate_add(const amg_level *L, const double *xc, double *x)
 {
-#pragma omp parallel for schedule(static) if (L->A.n > FMPS_AMG_PAR_MIN)
+    if (!amg_parallel(L->A.n)) {
+        for (size_t i = 0; i < L->A.n; i++)
+            x[i] += prolongate_row(L, xc, i);
+        return;
+    }
+#pragma omp parallel for schedule(static)
     for (size_t i = 0; i < L->A.n; i++)
         x[i] += prolongate_row(L, xc, i);
 }
 
-static void vcycle(fmps_amg *a, int l, const double *b, double *x)
+/* The work vectors of a V-cycle's levels: the levels' own (fmps_amg_apply) or a team
+ * thread's private ones (TEAM_WS), for the coarse levels every thread runs itself. */
+typedef struct vc_vectors {
+    double *const *b, *const *x, *const *r;
+} vc_vectors;
+
+static void vcycle(fmps_amg *a, int l, const double *b, double *x, const vc_vectors *w)
 {
     amg_level *L = &a->lev[l];
     size_t n = L->A.n;
@@ -1016,24 +1073,44 @@ static void vcycle(fmps_amg *a, int l, const double *b, double *x)
     }
     gs_forward_from_zero(L, b, x);
     if (l < a->nlev - 1) {
-        amg_level *C = &a->lev[l + 1];
-        residual_after_forward(L, x, L->r);
-        restrict_residual(L, L->r, C->b);
-        vcycle(a, l + 1, C->b, C->x);
-        prolongate_add(L, C->x, x);
+        double *cb = w->b[l + 1], *cx = w->x[l + 1];
+        residual_after_forward(L, x, w->r[l]);
+        restrict_residual(L, w->r[l], cb);
+        vcycle(a, l + 1, cb, cx, w);
+        prolongate_add(L, cx, x);
     }
-    gs_backward(L, b, x, L->r); /* the residual is consumed: r is the sweep's scratch */
+    gs_backward(L, b, x, w->r[l]); /* the residual is consumed: r is the sweep's scratch */
 }
 
-void fmps_amg_apply(fmps_amg *a, const double *r, double *z) { vcycle(a, 0, r, z); }
+void fmps_amg_apply(fmps_amg *a, const double *r, double *z)
+{
+    double *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *rr[FMPS_AMG_MAX_LEVELS];
+    for (int l = 0; l < a->nlev; l++) {
+        b[l] = a->lev[l].b;
+        x[l] = a->lev[l].x;
+        rr[l] = a->lev[l].r;
+    }
+    vcycle(a, 0, r, z, &(vc_vectors){b, x, rr});
+}
 
 /* ---- application by a team of threads (TEAM_VCYCLE) ---------------------------
  * The same V-cycle, bit for bit, for a caller that keeps one parallel region open
  * around its whole CG iteration: each thread sweeps the same contiguous share of a
- * level's blocks in every phase, and the phases are separated by barriers instead of
- * a fork and a join per loop (7 synchronisations per V-cycle on two levels instead of
- * 14). Levels of at most FMPS_AMG_PAR_MIN rows (and the dense coarsest solve) are
- * run by one thread of the team, as in fmps_amg_apply. */
+ * team level's blocks in every phase, and the phases are separated by barriers instead
+ * of a fork and a join per loop. Team levels: the finest, and any other but the last
+ * with more than FMPS_AMG_PAR_MIN rows. Per V-cycle on the Lobovsky case (7,200 ->
+ * 800 -> 95 rows) there are 4 barriers: after the forward sweep (the caller's), after the
+ * residual, after the restriction (split among the threads) and after the coarse levels:
+ * * COARSE_SINGLE: the levels below the last team level are run by one thread of the team
+ *   (`omp single`). Run by every thread into private vectors instead (no barrier after
+ *   them), the Courant-0.4 Lobovsky run with two threads took 13.7-15.7 s against
+ *   11.7-15.1 s, with 12 % more CPU time (docs/performance-fluid.md, "Eighth round"); the
+ *   whole restriction on every thread (no barrier before them) cost more than it saved.
+ * * PROLONG_IN_BACKWARD: the forward sweep's x goes to the level's f, which no thread
+ *   overwrites, so each thread forms the prolongated y = f + P x_c itself on the rows its
+ *   backward sweep reads (its own and its halo: the other rows its rows of S couple to),
+ *   into a private vector (TEAM_WS), and sweeps its blocks at once: no barrier between the
+ *   prolongation and the backward sweep. */
 void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
 {
     size_t nb = block_count(n), t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
@@ -1043,17 +1120,79 @@ void fmps_amg_team_blocks(size_t n, size_t *lo, size_t *hi)
 
 bool fmps_amg_team_ready(const fmps_amg *a) { return a->nlev >= 2; }
 
-void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r, double *z)
+static bool team_level(const fmps_amg *a, int l)
 {
-    forward_block(&a->lev[0], blk, r, z);
+    return l == 0 || (l < a->nlev - 1 && a->lev[l].S.n > FMPS_AMG_PAR_MIN);
+}
+
+mps_status fmps_amg_team_reserve(fmps_amg *a, size_t threads, mps_err *e)
+{
+    if (threads > a->ws_count) {
+        amg_team_ws *ws = mps_alloc(threads * sizeof *ws);
+        if (!ws)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team)");
+        if (a->ws_count)
+            memcpy(ws, a->ws, a->ws_count * sizeof *ws);
+        mps_free(a->ws);
+        a->ws = ws;
+        a->ws_count = threads;
+    }
+    for (size_t t = 0; t < a->ws_count; t++)
+        for (int l = 0; l < a->nlev && team_level(a, l); l++) {
+            amg_team_ws *w = &a->ws[t];
+            size_t n = a->lev[l].A.n;
+            if (n <= w->cap[l] && w->y[l])
+                continue;
+            n += n / 8 + 16; /* room to grow: the PPE's row count changes every step */
+            mps_free(w->y[l]);
+            if (!(w->y[l] = mps_alloc((n + 1) * sizeof(double))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
+            mps_free(w->halo[l]);
+            mps_free(w->mark[l]);
+            if (!(w->halo[l] = mps_alloc((n + 1) * sizeof(int))) || !(w->mark[l] = mps_alloc((n + 1) * sizeof(int))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (AMG team, %zu rows)", n);
+            w->cap[l] = n;
+        }
+    return MPS_OK;
+}
+
+static amg_team_ws *team_ws(fmps_amg *a) { return &a->ws[omp_get_thread_num()]; }
+
+/* The halo of this thread on each team level: the rows outside its blocks that its rows of
+ * S couple to (the backward sweep's off-block reads), each listed once. Only a row's
+ * entries outside its own block ([ptr, lpos) and [hpos, end)) can lie outside the thread's
+ * rows. */
+void fmps_amg_team_begin(fmps_amg *a)
+{
+    amg_team_ws *w = team_ws(a);
+    w->stamp++;
+    for (int l = 0; l < a->nlev && team_level(a, l); l++) {
+        const amg_level *L = &a->lev[l];
+        const int *ptr = L->S.ptr, *idx = L->S.idx, *lpos = L->lpos, *hpos = L->hpos;
+        int *mark = w->mark[l], *halo = w->halo[l], stamp = w->stamp;
+        size_t n = L->S.n, blo, bhi, nh = 0;
+        fmps_amg_team_blocks(n, &blo, &bhi);
+        size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
+        for (size_t i = lo; i < hi; i++)
+            for (int part = 0; part < 2; part++)
+                for (int k = part ? hpos[i] : ptr[i], k1 = part ? ptr[i + 1] : lpos[i]; k < k1; k++) {
+                    size_t c = (size_t)idx[k];
+                    if ((c < lo || c >= hi) && mark[c] != stamp) {
+                        mark[c] = stamp;
+                        halo[nh++] = (int)c;
+                    }
+                }
+        w->halo_n[l] = nh;
+    }
+}
+
+void fmps_amg_forward_block(const fmps_amg *a, size_t blk, const double *r)
+{
+    forward_block(&a->lev[0], blk, r, a->lev[0].f);
 }
 
 static void team_vcycle(fmps_amg *a, int l, const double *b, double *x);
 
-/* The V-cycle of level l after its forward sweep (all blocks, then a barrier): residual,
- * restriction, the coarse cycle, prolongation and this thread's blocks of the backward
- * sweep. The prolongated x goes to a copy (the level's r, consumed by then), so the
- * backward sweep's couplings to other blocks read values no thread is writing. */
 /* The team's loops over rows [lo, hi) of a level, with the level's arrays in locals: the
  * stores into the vectors could alias the members of the level for the compiler, which
  * then reloads them for every row (+4 % instructions in the V-cycle, callgrind). Each
@@ -1072,12 +1211,12 @@ static TEAM_PHASE void team_residual_rows(const amg_level *L, const double *x, d
     }
 }
 
-static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double *bc)
+/* bc = P^T r on the coarse rows [c0, c1) (restrict_row's operations). */
+static TEAM_PHASE void team_restrict_rows(const amg_level *L, const double *r, double *bc, size_t c0, size_t c1)
 {
     const int *ptr = L->R.ptr, *idx = L->R.idx;
     const double *val = L->R.val;
-#pragma omp for schedule(static)
-    for (size_t c = 0; c < L->R.n; c++) {
+    for (size_t c = c0; c < c1; c++) {
         double s = 0.0;
         for (int k = ptr[c]; k < ptr[c + 1]; k++)
             s += val[k] * r[idx[k]];
@@ -1085,18 +1224,32 @@ static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double
     }
 }
 
-/* y = x + P x_c on rows [lo, hi). */
+static TEAM_PHASE void team_restrict(const amg_level *L, const double *r, double *bc)
+{
+    size_t nc = L->R.n, t = (size_t)omp_get_thread_num(), nt = (size_t)omp_get_num_threads();
+    team_restrict_rows(L, r, bc, t * nc / nt, (t + 1) * nc / nt);
+#pragma omp barrier
+}
+
+static AMG_INLINE double prolongated(const int *ptr, const int *idx, const double *val, const double *xc,
+                                     const double *x, size_t i)
+{
+    double s = 0.0;
+    for (int k = ptr[i]; k < ptr[i + 1]; k++)
+        s += val[k] * xc[idx[k]];
+    return x[i] + s;
+}
+
+/* y = x + P x_c on rows [lo, hi) and on the halo rows. */
 static TEAM_PHASE void team_prolongate(const amg_level *L, const double *xc, const double *x, double *y, size_t lo,
-                                       size_t hi)
+                                       size_t hi, const int *halo, size_t nh)
 {
     const int *ptr = L->P.ptr, *idx = L->P.idx;
     const double *val = L->P.val;
-    for (size_t i = lo; i < hi; i++) {
-        double s = 0.0;
-        for (int k = ptr[i]; k < ptr[i + 1]; k++)
-            s += val[k] * xc[idx[k]];
-        y[i] = x[i] + s;
-    }
+    for (size_t i = lo; i < hi; i++)
+        y[i] = prolongated(ptr, idx, val, xc, x, i);
+    for (size_t h = 0; h < nh; h++)
+        y[halo[h]] = prolongated(ptr, idx, val, xc, x, (size_t)halo[h]);
 }
 
 /* The backward sweep of blocks [blo, bhi) from the prolongated y into x (gs_backward). */
@@ -1127,35 +1280,54 @@ static TEAM_PHASE void team_backward(const amg_level *L, const double *b, const 
     }
 }
 
-static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
+/* The coarse correction of team level l below its residual r (complete): the next level's
+ * x, by the team (a team level: it ends with a barrier) or by one thread of the team
+ * (COARSE_SINGLE). */
+static const double *team_coarse(fmps_amg *a, int l, const double *r)
 {
     amg_level *L = &a->lev[l], *C = &a->lev[l + 1];
+    if (team_level(a, l + 1)) {
+        team_restrict(L, r, C->b);
+        team_vcycle(a, l + 1, C->b, C->x);
+        return C->x;
+    }
+    double *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *rr[FMPS_AMG_MAX_LEVELS];
+    for (int k = 0; k < a->nlev; k++) {
+        b[k] = a->lev[k].b;
+        x[k] = a->lev[k].x;
+        rr[k] = a->lev[k].r;
+    }
+    team_restrict(L, r, C->b);
+#pragma omp single
+    vcycle(a, l + 1, C->b, C->x, &(vc_vectors){b, x, rr}); /* ends with the single's barrier */
+    return C->x;
+}
+
+/* The V-cycle of team level l after its forward sweep into L->f (all blocks, then a
+ * barrier): residual, coarse correction, prolongation and this thread's blocks of the
+ * backward sweep into x. */
+static void team_after_forward(fmps_amg *a, int l, const double *b, double *x)
+{
+    amg_level *L = &a->lev[l];
+    amg_team_ws *w = team_ws(a);
     size_t n = L->S.n, blo, bhi;
     fmps_amg_team_blocks(n, &blo, &bhi);
     size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < n ? bhi * FMPS_AMG_BLOCK : n;
-    double *y = L->r;
-    team_residual_rows(L, x, y, lo, hi);
+    team_residual_rows(L, L->f, L->r, lo, hi);
 #pragma omp barrier
-    team_restrict(L, y, C->b); /* ends with the loop's barrier */
-    team_vcycle(a, l + 1, C->b, C->x);
-    team_prolongate(L, C->x, x, y, lo, hi);
-#pragma omp barrier
-    team_backward(L, b, y, x, blo, bhi);
+    const double *xc = team_coarse(a, l, L->r);
+    team_prolongate(L, xc, L->f, w->y[l], lo, hi, w->halo[l], w->halo_n[l]); /* PROLONG_IN_BACKWARD */
+    team_backward(L, b, w->y[l], x, blo, bhi);
 }
 
-/* The whole V-cycle of level l by the team; ends with a barrier. */
+/* The whole V-cycle of team level l > 0 by the team; ends with a barrier. */
 static void team_vcycle(fmps_amg *a, int l, const double *b, double *x)
 {
     amg_level *L = &a->lev[l];
-    if (l == a->nlev - 1 || L->S.n <= FMPS_AMG_PAR_MIN) {
-#pragma omp single
-        vcycle(a, l, b, x);
-        return;
-    }
     size_t blo, bhi;
     fmps_amg_team_blocks(L->S.n, &blo, &bhi);
     for (size_t blk = blo; blk < bhi; blk++)
-        forward_block(L, blk, b, x);
+        forward_block(L, blk, b, L->f);
 #pragma omp barrier
     team_after_forward(a, l, b, x);
 #pragma omp barrier

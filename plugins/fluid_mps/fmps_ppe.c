@@ -10,6 +10,8 @@
 #include <math.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include <cholmod.h>
 
 #include "fmps.h"
@@ -22,13 +24,20 @@ struct fmps_ppe {
     mps_index *part; /* unknown -> particle */
     int *colp, *rowi;
     double *val, *b, *x;
-    int *comp;       /* BFS scratch */
+    int *comp;       /* BFS scratch: the threads' visit stacks, then the union-find parents */
+    /* ISOLATED_PAR (detach_isolated): per particle, for the seeds of the threads' local
+     * groups: size and Dirichlet contact; per thread: its seeds and its cross-range edges */
+    int *iso_size, *iso_seed, *iso_edge;
+    unsigned char *iso_touch;
+    size_t iso_edge_cap, *iso_count, iso_count_cap;
     /* symbolic reuse: the pattern the factor L was analysed for */
     int *prev_colp, *prev_rowi;
     size_t prev_nu, prev_nnz, prev_cap;
     cholmod_common cm;
     cholmod_factor *L;
     double *r, *z, *q, *d, *dinv; /* PCG work */
+    double **dteam;  /* PCG: thread t's private direction (t >= 1; thread 0 uses d), DIRECTION_BY_ALL */
+    size_t dteam_count, dteam_cap;
     double *parts;   /* PCG: the heads of its dot products' chunks (CHUNK_EXACT), 4 sets */
     size_t *part_end;/* ... and the row where each head ends */
     size_t parts_cap;
@@ -88,6 +97,11 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->b);
     mps_free(s->x);
     mps_free(s->comp);
+    mps_free(s->iso_size);
+    mps_free(s->iso_seed);
+    mps_free(s->iso_touch);
+    mps_free(s->iso_edge);
+    mps_free(s->iso_count);
     mps_free(s->prev_colp);
     mps_free(s->prev_rowi);
     mps_free(s->r);
@@ -101,6 +115,9 @@ static void free_arrays(fmps_ppe *s)
     mps_free(s->diagpos);
     mps_free(s->coef);
     mps_free(s->row_id);
+    for (size_t t = 0; t < s->dteam_count; t++)
+        mps_free(s->dteam[t]);
+    mps_free(s->dteam);
 }
 
 void fmps_ppe_destroy(fmps_ppe **p)
@@ -123,9 +140,10 @@ static mps_status ensure_n(fmps_ppe *s, size_t n, mps_err *e)
 {
     if (n <= s->n_cap)
         return MPS_OK;
-    void **arrs[] = {(void **)&s->unk, (void **)&s->part, (void **)&s->comp};
-    size_t sizes[] = {sizeof(mps_index), sizeof(mps_index), sizeof(int)};
-    for (int k = 0; k < 3; k++) {
+    void **arrs[] = {(void **)&s->unk,      (void **)&s->part,     (void **)&s->comp,
+                     (void **)&s->iso_size, (void **)&s->iso_seed, (void **)&s->iso_touch};
+    size_t sizes[] = {sizeof(mps_index), sizeof(mps_index), sizeof(int), sizeof(int), sizeof(int), 1};
+    for (int k = 0; k < 6; k++) {
         mps_free(*arrs[k]);
         *arrs[k] = mps_alloc(n * sizes[k] + 8);
         if (!*arrs[k])
@@ -308,55 +326,170 @@ static mps_status pair_coefficients(fmps_ppe *s, const fmps_view *v, const fmps_
     return MPS_OK;
 }
 
-/* Groups of unknowns without Dirichlet contact (see FMPS_ISOLATED_MAX_SUPPORTS). */
-static mps_status detach_isolated(fmps_ppe *s, const fmps_view *v, int32_t *fs, size_t *n_isolated,
-                                  mps_err *e)
+/* ISOLATED_PAR: groups of unknowns without Dirichlet contact (see
+ * FMPS_ISOLATED_MAX_SUPPORTS), found in two passes instead of one serial search over all
+ * particles (2.2 M instructions per step on the first thread alone, docs/performance-
+ * fluid.md, "Seventh round"). (1) Each thread searches its own contiguous range of
+ * particles (fmps_thread_rows), following only pairs inside it: local groups, each named
+ * by its seed (its lowest index), with their sizes and whether they touch a Dirichlet
+ * particle; the pairs that lead into a later range are recorded. (2) One thread joins the
+ * local groups along those pairs (union-find, the lowest seed as the root). The groups are
+ * the connected components of the same graph as before (a_ij >= 0 between two unknowns,
+ * a symmetric relation), so they are the same groups, and a group's lowest index is the
+ * seed the serial search met it by: the groups are taken in the same order, with the same
+ * sizes and messages. */
+
+/* A thread's local groups in [lo, hi): labels in part[], visit marks in unk (-3), seeds in
+ * iso_seed[lo ...], cross-range pairs (label, j) in iso_edge from 2 st[lo]; counts returned. */
+static void local_groups(fmps_ppe *s, const fmps_view *v, const int32_t *fs, size_t lo, size_t hi, size_t *nseeds,
+                         size_t *nedges)
 {
     const mps_index *st = v->nl->start, *ix = v->nl->idx;
-    int *stack = s->comp; /* comp doubles as the visit stack; visit marks go in unk */
-    mps_index *unk = s->unk, *part = s->part;
     const double *coef = s->pair_coef;
-    size_t n = v->n;
-    *n_isolated = 0;
-    for (size_t i = 0; i < n; i++)
+    mps_index *unk = s->unk, *label = s->part;
+    int *stack = s->comp + lo, *seeds = s->iso_seed + lo, *edge = s->iso_edge + 2 * (size_t)st[lo];
+    int *size_of = s->iso_size;
+    unsigned char *touch_of = s->iso_touch;
+    size_t ns = 0, ne = 0;
+    for (size_t i = lo; i < hi; i++)
         unk[i] = (fmps_carries_pressure(v->role[i]) && !fs[i]) ? -1 : -2; /* -1 unvisited unknown */
-    for (size_t seed = 0; seed < n; seed++) {
+    for (size_t seed = lo; seed < hi; seed++) {
         if (unk[seed] != -1)
             continue;
-        size_t top = 0, size = 0, first = 0;
+        size_t top = 0, size = 0;
         bool touches = false;
         stack[top++] = (int)seed;
-        unk[seed] = -3; /* visited in this group */
-        /* The group's members are recorded in part[] for a possible relabel. */
+        unk[seed] = -3;
         while (top > 0) {
             size_t i = (size_t)stack[--top];
-            part[first + size++] = (mps_index)i;
+            label[i] = (mps_index)seed;
+            size++;
             for (mps_index k = st[i]; k < st[i + 1]; k++) {
                 size_t j = (size_t)ix[k];
                 if (coef[k] < 0.0) /* no pressure at j, or outside the support */
                     continue;
                 if (fs[j])
                     touches = true;
-                else if (unk[j] == -1) {
+                else if (j < lo || j >= hi) {
+                    if (j >= hi) { /* each pair between two ranges once: from the earlier one */
+                        edge[2 * ne] = (int)seed;
+                        edge[2 * ne + 1] = (int)j;
+                        ne++;
+                    }
+                } else if (unk[j] == -1) {
                     unk[j] = -3;
                     stack[top++] = (int)j;
                 }
             }
         }
-        for (size_t k = 0; k < size; k++)
-            unk[part[k]] = -4; /* done */
-        if (touches || s->o.sound_speed > 0.0)
-            continue;
-        if ((double)size > FMPS_ISOLATED_MAX_SUPPORTS * s->o.n0_count)
-            return mps_err_set(e, MPS_ERR_NUMERIC,
-                               "fluid.mps: %zu particles around particle index %zu form a closed region "
-                               "with no free surface: the pressure Poisson equation is singular. Give "
-                               "[fluid] sound_speed > 0 (artificial compressibility) for closed tanks",
-                               size, (size_t)part[0]);
-        for (size_t k = 0; k < size; k++)
-            fs[part[k]] = 1;
-        *n_isolated += size;
+        seeds[ns++] = (int)seed;
+        size_of[seed] = (int)size;
+        touch_of[seed] = touches;
     }
+    *nseeds = ns;
+    *nedges = ne;
+}
+
+static int group_root(int *parent, int a)
+{
+    while (parent[a] != a) {
+        parent[a] = parent[parent[a]];
+        a = parent[a];
+    }
+    return a;
+}
+
+static mps_status ensure_iso(fmps_ppe *s, const fmps_view *v, size_t threads, mps_err *e)
+{
+    size_t need = 2 * (size_t)v->nl->start[v->n] + 2;
+    if (need > s->iso_edge_cap || !s->iso_edge) {
+        mps_free(s->iso_edge);
+        s->iso_edge_cap = need + need / 4;
+        if (!(s->iso_edge = mps_alloc(s->iso_edge_cap * sizeof(int))))
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE isolated groups)");
+    }
+    if (3 * threads > s->iso_count_cap) { /* per thread: seeds, pairs, first row */
+        mps_free(s->iso_count);
+        s->iso_count_cap = 3 * threads;
+        if (!(s->iso_count = mps_alloc(s->iso_count_cap * sizeof(size_t))))
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PPE isolated groups)");
+    }
+    return MPS_OK;
+}
+
+/* Groups of unknowns without Dirichlet contact become Dirichlet (p = 0): ISOLATED_PAR. */
+static mps_status detach_isolated(fmps_ppe *s, const fmps_view *v, int32_t *fs, size_t *n_isolated,
+                                  mps_err *e)
+{
+    size_t n = v->n, threads = n > FMPS_PAR_MIN ? (size_t)omp_get_max_threads() : 1, nt = 1;
+    *n_isolated = 0;
+    if (s->o.sound_speed > 0.0) /* artificial compressibility: no group makes the matrix singular */
+        return MPS_OK;
+    MPS_TRY(ensure_iso(s, v, threads, e));
+    size_t *count = s->iso_count, *lo_of = s->iso_count + 2 * threads;
+#pragma omp parallel if (n > FMPS_PAR_MIN)
+    {
+        size_t lo, hi, t = (size_t)omp_get_thread_num();
+        fmps_thread_rows(v, &lo, &hi);
+        lo_of[t] = lo;
+        local_groups(s, v, fs, lo, hi, &count[2 * t], &count[2 * t + 1]);
+#pragma omp masked
+        nt = (size_t)omp_get_num_threads();
+    }
+    /* (2) join along the cross-range pairs; parent[] over the seeds (comp, the stacks' space) */
+    int *parent = s->comp, *size_of = s->iso_size;
+    unsigned char *touch_of = s->iso_touch;
+    const mps_index *label = s->part;
+    bool joined = false;
+    for (size_t t = 0; t < nt; t++)
+        for (size_t k = 0; k < count[2 * t]; k++) {
+            int seed = s->iso_seed[lo_of[t] + k];
+            parent[seed] = seed;
+        }
+    for (size_t t = 0; t < nt; t++) {
+        const int *edge = s->iso_edge + 2 * (size_t)v->nl->start[lo_of[t]];
+        for (size_t k = 0; k < count[2 * t + 1]; k++) {
+            int a = group_root(parent, edge[2 * k]), b = group_root(parent, (int)label[edge[2 * k + 1]]);
+            if (a != b) {
+                parent[a > b ? a : b] = a < b ? a : b;
+                joined = true;
+            }
+        }
+    }
+    /* sizes and contact onto the roots; then the untouched groups in seed order */
+    bool any = false;
+    for (size_t t = 0; t < nt; t++)
+        for (size_t k = 0; k < count[2 * t]; k++) {
+            int seed = s->iso_seed[lo_of[t] + k], root = joined ? group_root(parent, seed) : seed;
+            parent[seed] = root;
+            if (root != seed) {
+                size_of[root] += size_of[seed];
+                touch_of[root] |= touch_of[seed];
+            }
+        }
+    for (size_t t = 0; t < nt; t++)
+        for (size_t k = 0; k < count[2 * t]; k++) {
+            int seed = s->iso_seed[lo_of[t] + k];
+            if (parent[seed] != seed || touch_of[seed])
+                continue;
+            size_t size = (size_t)size_of[seed];
+            if ((double)size > FMPS_ISOLATED_MAX_SUPPORTS * s->o.n0_count)
+                return mps_err_set(e, MPS_ERR_NUMERIC,
+                                   "fluid.mps: %zu particles around particle index %d form a closed region "
+                                   "with no free surface: the pressure Poisson equation is singular. Give "
+                                   "[fluid] sound_speed > 0 (artificial compressibility) for closed tanks",
+                                   size, seed);
+            *n_isolated += size;
+            any = true;
+        }
+    if (!any)
+        return MPS_OK;
+    for (size_t i = 0; i < n; i++) /* the members of the untouched groups (parent[]: root of each seed) */
+        if (s->unk[i] == -3) {
+            int root = parent[label[i]];
+            if (!touch_of[root])
+                fs[i] = 1;
+        }
     return MPS_OK;
 }
 
@@ -734,10 +867,12 @@ static mps_status precond_setup(fmps_ppe *s, int *kind, mps_err *e)
  * The whole CG loop runs inside one parallel region: every vector loop is split into the
  * AMG smoother's fixed blocks of FMPS_AMG_BLOCK rows, each thread takes the same
  * contiguous share of them in every phase (fmps_amg_team_blocks), and the phases are
- * separated by barriers, 8 per iteration with AMG (matrix-vector product and d.Aq; update
- * and ||r||^2 with the V-cycle's first sweep on the same blocks; 4 inside the V-cycle; r.z;
- * the new direction), where a fork and a join per loop cost 18 (docs/performance-fluid.md,
- * "Fifth round").
+ * separated by barriers, 6 per iteration with AMG (matrix-vector product and d.Aq; update
+ * and ||r||^2 with the V-cycle's first sweep on the same blocks; 3 inside the V-cycle:
+ * residual, restriction, coarse levels; the backward sweep with r.z), where a fork and a
+ * join per loop cost 18 (docs/performance-fluid.md, "Fifth round"; 8 barriers before the
+ * "Eighth round": the new direction has none, DIRECTION_BY_ALL, nor the prolongation,
+ * PROLONG_IN_BACKWARD in fmps_amg.c).
  *
  * CHUNK_EXACT: the dot products have the bits of fmps_dot (a sequential sum over each
  * fixed chunk of FMPS_DOT_CHUNK rows, the chunks' sums added in order), whatever the
@@ -847,11 +982,11 @@ static PHASE_NOINLINE double team_precond(const fmps_ppe *s, int kind, size_t bl
 /* r = b - A x (or, after the first, r -= alpha q with x += alpha d) on this thread's blocks,
  * ||r||^2, and the V-cycle's forward sweep of the same blocks. Ends with a barrier. */
 static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, size_t bhi, bool first, double alpha,
-                            const chunk_dot *cd)
+                            const double *d, const chunk_dot *cd)
 {
     size_t nu = s->nu, row_lo = blo * FMPS_AMG_BLOCK;
     double *x = s->x, *r = s->r, acc = 0.0;
-    const double *b = s->b, *d = s->d, *q = s->q;
+    const double *b = s->b, *q = s->q;
     const csr_view A = {s->colp, s->rowi, s->val};
     for (size_t blk = blo; blk < bhi; blk++) {
         size_t lo, hi;
@@ -872,7 +1007,7 @@ static PHASE_NOINLINE double team_residual(fmps_ppe *s, int kind, size_t blo, si
             head_store(cd, lo, hi, sum);
         acc = sum;
         if (kind == PRECOND_AMG)
-            fmps_amg_forward_block(s->amg, blk, r, s->z);
+            fmps_amg_forward_block(s->amg, blk, r);
     }
 #pragma omp barrier
     return chunk_total(cd, r, r, nu);
@@ -908,21 +1043,28 @@ static inline double team_product(fmps_ppe *s, size_t blo, size_t bhi, const chu
     return b ? chunk_total(cd, q, q, nu) : chunk_total(cd, x, q, nu);
 }
 
-/* q = A d and d.q on this thread's blocks. Ends with a barrier. */
-static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const chunk_dot *cd)
+/* q = A d and d.q on this thread's blocks (d: its private direction). Ends with a barrier. */
+static PHASE_NOINLINE double team_matvec(fmps_ppe *s, size_t blo, size_t bhi, const double *d, const chunk_dot *cd)
 {
-    return team_product(s, blo, bhi, cd, s->d, NULL);
+    return team_product(s, blo, bhi, cd, d, NULL);
 }
 
-/* d = z + beta d on this thread's blocks. Ends with a barrier. */
-static PHASE_NOINLINE void team_direction(fmps_ppe *s, size_t blo, size_t bhi, double beta)
+/* DIRECTION_BY_ALL: d = z + beta d (the first: d = z) on all rows, by every thread into its
+ * private d: no barrier between the direction and the matrix-vector product. Every thread
+ * forms each row with the same operation, so all copies hold the same bits. All rows, not
+ * only those the thread's product reads: d.q's chunks are continued over the next thread's
+ * rows (CHUNK_EXACT), and on this case the product's rows span nearly all rows anyway (the
+ * walls, stored after the fluid, couple to fluid rows everywhere). (The first direction was
+ * z + 0 d; a copy differs only for z = -0.0, where the sign of a zero changes no sum.) */
+static PHASE_NOINLINE void team_direction(const fmps_ppe *s, bool first, double beta, double *d)
 {
-    size_t lo = blo * FMPS_AMG_BLOCK, hi = bhi * FMPS_AMG_BLOCK < s->nu ? bhi * FMPS_AMG_BLOCK : s->nu;
-    double *d = s->d;
     const double *z = s->z;
-    for (size_t u = lo; u < hi; u++)
-        d[u] = z[u] + beta * d[u];
-#pragma omp barrier
+    size_t nu = s->nu;
+    if (first)
+        memcpy(d, z, nu * sizeof(double));
+    else
+        for (size_t u = 0; u < nu; u++)
+            d[u] = z[u] + beta * d[u];
 }
 
 /* ||A x - b|| with residual_norm's bits, on the team (the final check of a solve). */
@@ -940,22 +1082,26 @@ static void pcg_team(fmps_ppe *s, int kind, double tol, pcg_outcome *out)
     const chunk_dot rr = {s->parts, s->part_end}, rz_dot = {s->parts + nc, s->part_end + nc},
                     dq_dot = {s->parts + 2 * nc, s->part_end + 2 * nc},
                     check = {s->parts + 3 * nc, s->part_end + 3 * nc};
+    size_t t = (size_t)omp_get_thread_num();
+    double *d = t == 0 ? s->d : s->dteam[t];
     fmps_amg_team_blocks(nu, &blo, &bhi);
-    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, &rr));
+    if (kind == PRECOND_AMG)
+        fmps_amg_team_begin(s->amg);
+    double rn = sqrt(team_residual(s, kind, blo, bhi, true, 0.0, d, &rr));
     double rz = team_precond(s, kind, blo, bhi, &rz_dot), dq = 1.0;
-    team_direction(s, blo, bhi, 0.0);
+    team_direction(s, true, 0.0, d);
     long it = 0;
     while (rn > tol && it < s->o.pcg_maxiter) {
-        dq = team_matvec(s, blo, bhi, &dq_dot);
+        dq = team_matvec(s, blo, bhi, d, &dq_dot);
         if (!(dq > 0.0))
             break;
-        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, &rr));
+        rn = sqrt(team_residual(s, kind, blo, bhi, false, rz / dq, d, &rr));
         it++;
         if (!(rn > tol)) /* converged: the next direction (one V-cycle) is not needed */
             break;
         double rz1 = team_precond(s, kind, blo, bhi, &rz_dot), beta = rz1 / rz;
         rz = rz1;
-        team_direction(s, blo, bhi, beta);
+        team_direction(s, false, beta, d);
     }
     double true_rn = team_true_residual(s, blo, bhi, &check);
 #pragma omp masked
@@ -973,6 +1119,35 @@ static mps_status ensure_parts(fmps_ppe *s, size_t nc, mps_err *e)
     if (!s->parts || !s->part_end)
         return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG, %zu unknowns)", s->nu);
     s->parts_cap = 4 * nc;
+    return MPS_OK;
+}
+
+/* The private directions of threads 1 .. threads-1 (DIRECTION_BY_ALL). */
+static mps_status ensure_team(fmps_ppe *s, size_t threads, mps_err *e)
+{
+    if (threads > s->dteam_count) {
+        double **v = mps_alloc(threads * sizeof *v);
+        if (!v)
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team)");
+        for (size_t t = 0; t < s->dteam_count; t++)
+            v[t] = s->dteam[t];
+        mps_free(s->dteam);
+        s->dteam = v;
+        s->dteam_count = threads;
+    }
+    if (s->nu > s->dteam_cap || !s->dteam_cap) {
+        size_t cap = s->nu + s->nu / 4 + 16;
+        for (size_t t = 0; t < s->dteam_count; t++) {
+            mps_free(s->dteam[t]);
+            if (!(s->dteam[t] = mps_alloc(cap * sizeof(double))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
+        }
+        s->dteam_cap = cap;
+    } else {
+        for (size_t t = 0; t < s->dteam_count; t++)
+            if (!s->dteam[t] && !(s->dteam[t] = mps_alloc(s->dteam_cap * sizeof(double))))
+                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
+    }
     return MPS_OK;
 }
 
@@ -1001,6 +1176,10 @@ static mps_status solve_pcg(fmps_ppe *s, fmps_ppe_stats *st, mps_err *e)
         return MPS_OK;
     }
     MPS_TRY(ensure_parts(s, (nu + FMPS_DOT_CHUNK - 1) / FMPS_DOT_CHUNK, e));
+    size_t team = nu > FMPS_PAR_MIN ? (size_t)omp_get_max_threads() : 1;
+    MPS_TRY(ensure_team(s, team, e));
+    if (kind == PRECOND_AMG)
+        MPS_TRY(fmps_amg_team_reserve(s->amg, team, e));
     double tol = s->o.pcg_tol * bn;
     pcg_outcome out = {0};
 #pragma omp parallel if (nu > FMPS_PAR_MIN)
