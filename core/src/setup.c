@@ -272,9 +272,7 @@ static mps_status collect_bodies(mps_core *c)
             return mps_err_set(&c->err, MPS_ERR_INTERNAL, "out of memory");
         c->bodies = a;
         mps_real sp = c->d0;
-        mps_status st = body_spacing(c, c->secs[i], &sp);
-        if (st != MPS_OK)
-            return st;
+        MPS_TRY(body_spacing(c, c->secs[i], &sp));
         c->bodies[c->nbodies++] = (mps_body_info){.name = mps_strdup(name + 5), .sec = c->secs[i],
                                                   .role = roles[mps_param_choice(c->secs[i], "role")],
                                                   .spacing = sp};

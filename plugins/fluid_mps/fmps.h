@@ -180,10 +180,9 @@ void fmps_grad_p(const fmps_opts *o, const fmps_view *v, const mps_real *p, size
  * pos_k: positions at the start of the step (for the parallel/normal split). */
 void fmps_ds_dvel(const fmps_opts *o, const fmps_view *v, const mps_real *pos_k, mps_real dt,
                   size_t i, mps_real du[2]);
-/* u += du, r += dt du for fluid particles. */
-void fmps_apply_increment(const fmps_view *v, const mps_real *du, mps_real dt);
-/* The per-particle operations of fmps_apply_increment and fmps_advance_predictor, for the
- * loops that fuse them with other per-particle work (fmps_plugin.c). */
+/* Per fluid particle i: u += du, r += dt du (the pressure correction, DS, the collision
+ * model), and u* = u + dt (lapu + acc) (the predictor); inline for the loops that fuse them
+ * with other per-particle work (fmps_plugin.c). */
 static inline void fmps_increment_particle(const fmps_view *v, const mps_real *du, mps_real dt, size_t i)
 {
     v->vel[2 * i] += du[2 * i];
@@ -220,9 +219,6 @@ typedef struct fmps_sums {
                              FMPS_R_MIN_FRAC re_ij <= r_ij < re_ij, 0 elsewhere (fmps_grad_p) */
 } fmps_sums;
 void fmps_pair_sums(const fmps_opts *o, const fmps_view *v, const fmps_sums *out);
-/* u* = u + dt (lapu + acc) on fluid particles: the update of fmps_predict_velocity for a
- * lapu formed by fmps_pair_sums. */
-void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lapu);
 
 /* ---- pressure Poisson equation (fmps_ppe.c) ------------------------------- */
 typedef struct fmps_ppe fmps_ppe;

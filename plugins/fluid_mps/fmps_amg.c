@@ -1057,13 +1057,7 @@ static void prolongate_add(const amg_level *L, const double *xc, double *x)
         x[i] += prolongate_row(L, xc, i);
 }
 
-/* The work vectors of a V-cycle's levels: the levels' own (fmps_amg_apply) or a team
- * thread's private ones (TEAM_WS), for the coarse levels every thread runs itself. */
-typedef struct vc_vectors {
-    double *const *b, *const *x, *const *r;
-} vc_vectors;
-
-static void vcycle(fmps_amg *a, int l, const double *b, double *x, const vc_vectors *w)
+static void vcycle(fmps_amg *a, int l, const double *b, double *x)
 {
     amg_level *L = &a->lev[l];
     size_t n = L->A.n;
@@ -1073,25 +1067,16 @@ static void vcycle(fmps_amg *a, int l, const double *b, double *x, const vc_vect
     }
     gs_forward_from_zero(L, b, x);
     if (l < a->nlev - 1) {
-        double *cb = w->b[l + 1], *cx = w->x[l + 1];
-        residual_after_forward(L, x, w->r[l]);
-        restrict_residual(L, w->r[l], cb);
-        vcycle(a, l + 1, cb, cx, w);
-        prolongate_add(L, cx, x);
+        amg_level *C = &a->lev[l + 1];
+        residual_after_forward(L, x, L->r);
+        restrict_residual(L, L->r, C->b);
+        vcycle(a, l + 1, C->b, C->x);
+        prolongate_add(L, C->x, x);
     }
-    gs_backward(L, b, x, w->r[l]); /* the residual is consumed: r is the sweep's scratch */
+    gs_backward(L, b, x, L->r); /* the residual is consumed: r is the sweep's scratch */
 }
 
-void fmps_amg_apply(fmps_amg *a, const double *r, double *z)
-{
-    double *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *rr[FMPS_AMG_MAX_LEVELS];
-    for (int l = 0; l < a->nlev; l++) {
-        b[l] = a->lev[l].b;
-        x[l] = a->lev[l].x;
-        rr[l] = a->lev[l].r;
-    }
-    vcycle(a, 0, r, z, &(vc_vectors){b, x, rr});
-}
+void fmps_amg_apply(fmps_amg *a, const double *r, double *z) { vcycle(a, 0, r, z); }
 
 /* ---- application by a team of threads (TEAM_VCYCLE) ---------------------------
  * The same V-cycle, bit for bit, for a caller that keeps one parallel region open
@@ -1291,15 +1276,9 @@ static const double *team_coarse(fmps_amg *a, int l, const double *r)
         team_vcycle(a, l + 1, C->b, C->x);
         return C->x;
     }
-    double *b[FMPS_AMG_MAX_LEVELS], *x[FMPS_AMG_MAX_LEVELS], *rr[FMPS_AMG_MAX_LEVELS];
-    for (int k = 0; k < a->nlev; k++) {
-        b[k] = a->lev[k].b;
-        x[k] = a->lev[k].x;
-        rr[k] = a->lev[k].r;
-    }
     team_restrict(L, r, C->b);
 #pragma omp single
-    vcycle(a, l + 1, C->b, C->x, &(vc_vectors){b, x, rr}); /* ends with the single's barrier */
+    vcycle(a, l + 1, C->b, C->x); /* ends with the single's barrier */
     return C->x;
 }
 

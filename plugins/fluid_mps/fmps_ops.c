@@ -155,11 +155,6 @@ void fmps_dndt(const fmps_opts *o, const fmps_view *v, mps_real *dndt)
 void fmps_predict_velocity(const fmps_opts *o, const fmps_view *v, mps_real dt, mps_real *lapu)
 {
     fmps_pair_sums(o, v, &(fmps_sums){.lapu = lapu});
-    fmps_advance_predictor(v, dt, lapu);
-}
-
-void fmps_advance_predictor(const fmps_view *v, mps_real dt, const mps_real *lapu)
-{
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v->n; i++) {
         if (v->role[i] == MPS_ROLE_FLUID)
@@ -685,8 +680,8 @@ static void collision_dvel(const fmps_opts *o, const fmps_view *v, size_t i, mps
     }
 }
 
-/* u += du, r += dt du for fluid particles (the pressure correction and the collision model). */
-void fmps_apply_increment(const fmps_view *v, const mps_real *du, mps_real dt)
+/* u += du, r += dt du for fluid particles (the collision model). */
+static void apply_increment(const fmps_view *v, const mps_real *du, mps_real dt)
 {
 #pragma omp parallel for schedule(static) if (v->n > FMPS_PAR_MIN)
     for (size_t i = 0; i < v->n; i++) {
@@ -703,5 +698,5 @@ void fmps_collision(const fmps_opts *o, const fmps_view *v, mps_real dt, mps_rea
         if (v->role[i] == MPS_ROLE_FLUID)
             collision_dvel(o, v, i, &du[2 * i]);
     }
-    fmps_apply_increment(v, du, dt);
+    apply_increment(v, du, dt);
 }

@@ -1122,10 +1122,10 @@ static mps_status ensure_parts(fmps_ppe *s, size_t nc, mps_err *e)
     return MPS_OK;
 }
 
-/* The private directions of threads 1 .. threads-1 (DIRECTION_BY_ALL). */
+/* The private directions of threads 1 .. threads-1 (DIRECTION_BY_ALL; thread 0 uses d). */
 static mps_status ensure_team(fmps_ppe *s, size_t threads, mps_err *e)
 {
-    if (threads > s->dteam_count) {
+    if (threads > s->dteam_count) { /* new slots are NULL (mps_alloc zeroes) */
         double **v = mps_alloc(threads * sizeof *v);
         if (!v)
             return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team)");
@@ -1135,19 +1135,16 @@ static mps_status ensure_team(fmps_ppe *s, size_t threads, mps_err *e)
         s->dteam = v;
         s->dteam_count = threads;
     }
-    if (s->nu > s->dteam_cap || !s->dteam_cap) {
-        size_t cap = s->nu + s->nu / 4 + 16;
+    if (s->nu > s->dteam_cap || !s->dteam_cap) { /* too short: reallocate all, with room to grow */
         for (size_t t = 0; t < s->dteam_count; t++) {
             mps_free(s->dteam[t]);
-            if (!(s->dteam[t] = mps_alloc(cap * sizeof(double))))
-                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
+            s->dteam[t] = NULL;
         }
-        s->dteam_cap = cap;
-    } else {
-        for (size_t t = 0; t < s->dteam_count; t++)
-            if (!s->dteam[t] && !(s->dteam[t] = mps_alloc(s->dteam_cap * sizeof(double))))
-                return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
+        s->dteam_cap = s->nu + s->nu / 4 + 16;
     }
+    for (size_t t = 1; t < s->dteam_count; t++)
+        if (!s->dteam[t] && !(s->dteam[t] = mps_alloc(s->dteam_cap * sizeof(double))))
+            return mps_err_set(e, MPS_ERR_INTERNAL, "fluid.mps: out of memory (PCG team, %zu unknowns)", s->nu);
     return MPS_OK;
 }
 
