@@ -319,8 +319,14 @@ static mps_status fill_lists(mps_nlist *nl, const grid *g, const sorted *s, cons
             lo[t] = a;
             if (last_total > 0) /* the same range's entries in the last build */
                 buf_reserve(&bufs[t], (size_t)(nl->start[b] - nl->start[a]) * 115 / 100 + 4096);
+            /* FALSE_SHARING: scan on a private copy of the buffer's header. bufs[0] and bufs[1]
+             * share a cache line, and scan() stores b->n once per stencil row: with the
+             * threads writing their own headers in place, the line bounced between the cores
+             * and two threads built the lists 1.3x slower than one (bench_core_neighbours). */
+            buf mine = bufs[t];
             for (size_t i = a; i < b; i++)
-                count[i] = scan(g, s, pos, radius, rg, i, &bufs[t]);
+                count[i] = scan(g, s, pos, radius, rg, i, &mine);
+            bufs[t] = mine;
         }
 #pragma omp barrier
 #pragma omp single
