@@ -1,6 +1,7 @@
 /* mpsfsi — command-line interface. The only place that decides exit codes:
  * 0 ok (also after a clean stop on SIGINT/SIGTERM, with a checkpoint written),
  * 1 numerical failure, 2 bad input, 3 I/O or internal error. */
+#include <malloc.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -191,9 +192,24 @@ static void prefer_passive_openmp_wait(char **argv)
     execv("/proc/self/exe", argv); /* returns only on failure: run with the default policy */
 }
 
+/* KEEP_FREED_MEMORY: glibc returns freed memory at the top of the heap to the kernel (and
+ * serves blocks over its mmap threshold by mmap/munmap), so memory that is freed and taken
+ * again every step -- CHOLMOD's factor and workspace are, as the analysis is redone for each
+ * step's new pattern -- is faulted in page by page every step. On this project's machine (a
+ * virtual machine, where a page fault is dear) the hydrostatic scene took 126 faults per step
+ * and 0.82 s of system time per simulated second; keeping up to 256 MB of freed memory in the
+ * process: 1.2 faults per step, 30 % less wall time (docs/performance-fluid.md, "CHOLMOD"). */
+static void keep_freed_memory(void)
+{
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    mallopt(M_TOP_PAD, 16 << 20);
+}
+
 int main(int argc, char **argv)
 {
     prefer_passive_openmp_wait(argv);
+    keep_freed_memory();
     if (argc < 2)
         return bad_usage("no command given", NULL);
     const char *cmd = argv[1];

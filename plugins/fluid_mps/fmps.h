@@ -60,6 +60,7 @@ typedef struct fmps_opts {
     mps_real fs_count_ratio;/* free surface (fs_aux = count): neighbour count < ratio * N0 */
     mps_real sound_speed;   /* artificial compressibility of the PPE, 0 = off */
     mps_real courant, visc_number; /* time-step limits */
+    mps_real cholmod_switch; /* CHOLMOD's supernodal_switch: supernodal when flops/nnz(L) >= this */
     mps_real pcg_tol;
     long pcg_maxiter;
     int pcg_precond;        /* enum fmps_precond */

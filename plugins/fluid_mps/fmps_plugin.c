@@ -63,6 +63,8 @@ static const mps_param fmps_params[] = {
      "Set negative pressures to 0 after the solve (off by default: it removes tension but is not mass-consistent; standard MPS codes such as MPS-Basic do it, and the standard-scheme rows of docs/validation-fluid.md use it)."},
     {"ppe_solver", MPS_PARAM_CHOICE, "cholmod", 0, 0, 0, "cholmod|pcg", 0, NULL,
      "PPE solver: CHOLMOD sparse Cholesky, or preconditioned CG (pcg_precond) warm-started from the last pressure."},
+    {"cholmod_supernodal_switch", MPS_PARAM_REAL, "300", 0.0, 1e12, 0, NULL, 0, "",
+     "CHOLMOD: a supernodal factorisation when the analysis' flops / nnz(L) is at least this, a simplicial LDL' one below (CHOLMOD's supernodal_switch, whose own default is 40; 0: always supernodal). The 2-D PPE has a ratio of about 80 / 140 / 250 / 320 / 400 at 2,500 / 7,200 / 28,800 / 45,000 / 80,000 unknowns. On the project's machine (Debian's reference BLAS) simplicial took 0.6-0.8x the wall time of supernodal up to 28,800 unknowns, about the same at 45,000 and 1.6x at 80,000: Debian's CHOLMOD forks a fixed team of 4 OpenMP threads (CHOLMOD_OMP_NUM_THREADS) in its supernodal code whatever [simulation] threads says, and on a small matrix their start and stop cost more than the factorisation gains (docs/performance-fluid.md, \"CHOLMOD\")."},
     {"pcg_tol", MPS_PARAM_REAL, "1e-8", 0.0, 0.1, MPS_PARAM_MIN_OPEN, NULL, 0, "",
      "PCG: converged when ||b - A p|| <= pcg_tol ||b||."},
     {"pcg_maxiter", MPS_PARAM_INT, "5000", 1, 1e7, 0, NULL, 0, "",
@@ -158,6 +160,7 @@ static mps_status read_opts(fmps_opts *o, const mps_section *s)
     o->clamp_negative = mps_param_bool(s, "clamp_negative");
     o->solver = mps_param_choice(s, "ppe_solver");
     o->pcg_tol = mps_param_real(s, "pcg_tol");
+    o->cholmod_switch = mps_param_real(s, "cholmod_supernodal_switch");
     o->pcg_maxiter = mps_param_int(s, "pcg_maxiter");
     o->pcg_precond = mps_param_choice(s, "pcg_precond");
     o->amg_reuse = mps_param_int(s, "amg_reuse");

@@ -75,6 +75,13 @@ mps_status fmps_ppe_create(fmps_ppe **out, const fmps_opts *o, mps_err *e)
         s->cm.method[0].ordering = CHOLMOD_AMD;
         s->cm.postorder = 1;
         s->cm.print = 0;
+        /* CHOLMOD_SWITCH: simplicial below flops / nnz(L) = cholmod_supernodal_switch (300, not
+         * CHOLMOD's 40). The supernodal code of Debian's CHOLMOD forks a fixed 4-thread OpenMP
+         * team per supernode loop, whatever [simulation] threads says: on the plate scene (2,500
+         * unknowns) 197,000 context switches and 1.5 s of system time in a 6 s run; with the
+         * reference BLAS its flops gain only from ~45,000 unknowns on (docs/performance-fluid.md). */
+        s->cm.supernodal = CHOLMOD_AUTO;
+        s->cm.supernodal_switch = o->cholmod_switch;
     }
     if (o->solver == FMPS_SOLVER_PCG && o->pcg_precond == FMPS_PRECOND_AMG) {
         mps_status st = fmps_amg_create(&s->amg, e);
