@@ -881,6 +881,7 @@ struct mps_section {
     int line;
     sec_val *vals;
     size_t n;
+    char set_aside[512]; /* TYPE_SWAP: the file's keys of another type, "key (line N), ..." */
 };
 
 const char *mps_section_name(const mps_section *s) { return s->name; }
@@ -1108,6 +1109,14 @@ static void fill_value(sec_val *v, const mps_cfg *c, const char *sec, errbuf *b)
     }
 }
 
+static void note_set_aside(mps_section *s, const char *key, int line)
+{
+    size_t len = strlen(s->set_aside);
+    snprintf(s->set_aside + len, sizeof s->set_aside - len, "%s%s (line %d)", len ? ", " : "", key, line);
+}
+
+const char *mps_section_set_aside(const mps_section *s) { return s->set_aside[0] ? s->set_aside : NULL; }
+
 mps_status mps_section_build(const mps_cfg *c, const char *section_name, const mps_param *const *schemas,
                              size_t nschemas, mps_section **out, mps_err *e)
 {
@@ -1130,12 +1139,19 @@ mps_status mps_section_build(const mps_cfg *c, const char *section_name, const m
     }
     errbuf b = {.len = 0, .count = 0};
     b.text[0] = '\0';
+    /* TYPE_SWAP: with `type` replaced by --set (e.g. solid.integrator.type=newmark on a scene
+     * written for symplectic), a key of the file that the new type does not have belongs to the
+     * file's type: it is set aside and reported (mps_section_set_aside), not an error, so that
+     * a scene runs unchanged apart from its type key. Keys given by --set are always checked. */
+    bool type_swapped = mps_cfg_from_set(c, section_name, "type");
     for (size_t i = 0; i < mps_cfg_key_count(c, section_name); i++) {
         const char *key = mps_cfg_key_name(c, section_name, i);
         bool known = false;
         for (size_t k = 0; k < np && !known; k++)
             known = strcmp(params[k]->key, key) == 0;
-        if (!known)
+        if (!known && type_swapped && !mps_cfg_from_set(c, section_name, key))
+            note_set_aside(s, key, mps_cfg_line(c, section_name, key));
+        else if (!known)
             report_unknown(&b, c, section_name, key, params, np);
     }
     for (size_t k = 0; k < np; k++) {

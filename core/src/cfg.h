@@ -37,6 +37,9 @@ mps_status mps_section_build(const mps_cfg *c, const char *section_name,
                              const mps_param *const *schemas, size_t nschemas, mps_section **out,
                              mps_err *e);
 void mps_section_destroy(mps_section **s);
+/* The file's keys that mps_section_build set aside because `type` was replaced by --set and the
+ * new type does not declare them ("key (line N), ..."), or NULL. */
+const char *mps_section_set_aside(const mps_section *s);
 /* Print "[name]" then "key = value" lines, marking defaults with "; default". */
 void mps_section_print(const mps_section *s, FILE *f);
 

@@ -216,6 +216,10 @@ static mps_status validate_sections(mps_core *c)
             return mps_err_set(&c->err, MPS_ERR_INTERNAL, "section [%s] passed the section check but has no schema", sec);
         mps_section *s = NULL;
         MPS_TRY(mps_section_build(c->cfg, sec, sch, k, &s, &c->err));
+        const char *aside = mps_section_set_aside(s);
+        if (aside)
+            mps_log(c, MPS_LOG_WARN, "%s: [%s] type = %s comes from --set; the file's keys that it does not have are "
+                    "ignored: %s", mps_cfg_file(c->cfg), sec, mps_cfg_get(c->cfg, sec, "type"), aside);
         MPS_TRY(mps_core_add_section(c, s));
         mps_plugin_inst *pi = plugin_of_section(c, sec);
         if (pi)

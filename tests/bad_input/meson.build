@@ -68,6 +68,7 @@ bad_input_files = [
   'spacing_zero',
   'tank_as_fluid',
   'threads_not_int',
+  'type_swap_set_typo',
   'unclosed_header',
   'unknown_key_no_guess',
   'unknown_key_typo',
@@ -92,3 +93,7 @@ foreach name : ['base_fluid', 'base_solid']
     args : [bad_input_check, mpsfsi_exe, files('good' / name + '.ini'), '--good'],
     depends : bad_input_depends, env : bad_input_env, suite : 'unit', timeout : 300)
 endforeach
+
+# TYPE_SWAP: a scene written for one integrator runs with another by its type key alone.
+test('type_swap_sets_aside', bad_input_sh, args : [files('type_swap.sh'), mpsfsi_exe, files('good' / 'type_swap.ini')],
+  depends : bad_input_depends, env : bad_input_env, suite : 'unit', timeout : 300)
