@@ -112,14 +112,10 @@ static mps_status aitken_create(cpl_common *c, mps_core *core, const mps_section
     c->ait_on = mps_param_choice(sec, "added_mass") == 1;
     if (!c->ait_on)
         return MPS_OK;
+    /* Every integrator can repeat a step: symplectic and newmark start from
+     * pos/vel alone (newmark forms a_n from them and the load), arkode resets
+     * from them and restores its step-size hint on a repeated pass. */
     const mps_section *is = mps_core_section(core, "solid.integrator");
-    const char *it = is ? mps_param_text(is, "type") : NULL;
-    if (it && strcmp(it, "symplectic") != 0)
-        return mps_section_error(e, MPS_ERR_INPUT, sec, "added_mass",
-                                 "%s: added_mass = aitken repeats the solid step within a fluid step from the "
-                                 "state at its start, which only the symplectic integrator supports (%s keeps "
-                                 "the step's state inside itself). Use [solid.integrator] type = symplectic, or "
-                                 "added_mass = none", c->who, it);
     const char *ld = is ? mps_param_text(is, "load") : NULL;
     if (ld && strcmp(ld, "linear") == 0)
         return mps_section_error(e, MPS_ERR_INPUT, sec, "added_mass",
@@ -129,6 +125,7 @@ static mps_status aitken_create(cpl_common *c, mps_core *core, const mps_section
     c->ait_max = (int)mps_param_int(sec, "aitken_max_iterations");
     c->ait_tol = mps_param_real(sec, "aitken_tolerance");
     c->ait_omega0 = mps_param_real(sec, "aitken_initial_omega");
+    c->ait_mean = mps_param_choice(sec, "aitken_interface") == 0;
     c->snap_pos = mps_alloc((2 * c->n + 1) * sizeof(mps_real));
     c->snap_vel = mps_alloc((2 * c->n + 1) * sizeof(mps_real));
     c->snap_p = mps_alloc((c->n + 1) * sizeof(mps_real));
@@ -481,11 +478,16 @@ mps_status cpl_iter_begin(cpl_common *c, mps_core *core)
 }
 
 /* Interface sub-iterations (Kuttler & Wall 2008, Eq. 44-45 of their paper):
- * the fixed point is the end-of-step structure velocity u that the PPE sees.
- * Pass m: the PPE with u_if^m gives a load, the solid step from the step's
- * start gives u^m; residual r^m = u^m - u_if^m; u_if^{m+1} = u_if^m + omega^m r^m
- * with Aitken's omega^m = -omega^{m-1} r^{m-1}.(r^m - r^{m-1}) / |r^m - r^{m-1}|^2
- * (omega^0 = aitken_initial_omega). Pass 0 is the staggered scheme itself. */
+ * the fixed point is the structure velocity u that the PPE sees. Pass m: the
+ * PPE with u_if^m gives a load, the solid step from the step's start gives
+ * u^m = (x^{n+1} - x^n)/dt (aitken_interface = mean) or u^{n+1} (end);
+ * residual r^m = u^m - u_if^m; u_if^{m+1} = u_if^m + omega^m r^m with Aitken's
+ * omega^m = -omega^{m-1} r^{m-1}.(r^m - r^{m-1}) / |r^m - r^{m-1}|^2
+ * (omega^0 = aitken_initial_omega). Pass 0 is the staggered scheme itself.
+ * Why mean: a structure mode that oscillates within the step (omega dt > pi)
+ * answers a load with an end-of-step velocity of the opposite sign, and the
+ * converged step then amplifies it; its displacement over the step always
+ * follows the load (docs/theory-coupling.md section 10). */
 mps_status cpl_iter_end(cpl_common *c, mps_core *core)
 {
     if (!c->ait_on)
@@ -493,9 +495,11 @@ mps_status cpl_iter_end(cpl_common *c, mps_core *core)
     mps_particles *P = mps_core_particles(core);
     mps_pview v = mps_particles_view(P);
     const mps_real *u = v.vel + 2 * c->s0, *u0 = c->snap_vel + 2 * c->s0;
+    const mps_real *x = v.pos + 2 * c->s0, *x0 = c->snap_pos + 2 * c->s0, dt = mps_core_dt(core);
     mps_real rr = 0, du2 = 0, num = 0, den = 0;
     for (size_t k = 0; k < 2 * c->ns; k++) { /* serial sums: the same for any thread count */
-        mps_real r = u[k] - c->u_if[k], dr = r - c->r_prev[k];
+        mps_real uk = c->ait_mean ? (x[k] - x0[k]) / dt : u[k];
+        mps_real r = uk - c->u_if[k], dr = r - c->r_prev[k];
         rr += r * r, du2 += (u[k] - u0[k]) * (u[k] - u0[k]);
         num += c->r_prev[k] * dr, den += dr * dr;
     }
@@ -509,7 +513,7 @@ mps_status cpl_iter_end(cpl_common *c, mps_core *core)
     }
     c->omega = c->iter == 0 || den <= 0 ? c->ait_omega0 : -c->omega * num / den;
     for (size_t k = 0; k < 2 * c->ns; k++) {
-        mps_real r = u[k] - c->u_if[k];
+        mps_real r = (c->ait_mean ? (x[k] - x0[k]) / dt : u[k]) - c->u_if[k];
         c->u_if[k] += c->omega * r;
         c->r_prev[k] = r;
     }

@@ -38,14 +38,20 @@
     {"added_mass", MPS_PARAM_CHOICE, "none", 0, 0, 0, "none|aitken", 0, NULL,                                   \
      "Added-mass stabilisation of the staggered coupling. none: the explicit scheme (load of this step's "       \
      "pressure, held over the solid step). aitken: interface sub-iterations with Aitken dynamic relaxation "      \
-     "(Kuttler & Wall 2008): PRESSURE to SOLID are repeated within the step, the PPE seeing the relaxed end-of-"  \
-     "step structure velocity, until it agrees with the solid's to aitken_tolerance (symplectic integrator "     \
-     "only). docs/theory-coupling.md section 10."},                                                               \
+     "(Kuttler & Wall 2008): PRESSURE to SOLID are repeated within the step, the PPE seeing the relaxed "         \
+     "structure velocity (aitken_interface), until it agrees with the solid's to aitken_tolerance; with any "    \
+     "integrator (load = held). docs/theory-coupling.md section 10."},                                            \
     {"aitken_max_iterations", MPS_PARAM_INT, "10", 2, 100, 0, NULL, 0, "",                                        \
      "added_mass = aitken: most fluid-solid passes per step (the last one is kept, converged or not)."},        \
     {"aitken_tolerance", MPS_PARAM_REAL, "1e-2", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",                          \
      "added_mass = aitken: converged when |u_solid - u_interface| <= tolerance x |u_solid - u_start| over the "   \
      "structure (the residual relative to the step's velocity change, i.e. to the acceleration)."},            \
+    {"aitken_interface", MPS_PARAM_CHOICE, "mean", 0, 0, 0, "mean|end", 0, NULL,                                 \
+     "added_mass = aitken: the structure velocity that the PPE sees, iterated to the fixed point. mean: the "    \
+     "structure's mean velocity over the step, (x^{n+1} - x^n)/dt, so that fluid and structure move by the same " \
+     "displacement; end: its end-of-step velocity u^{n+1}, unstable with the sub-cycled symplectic and the "     \
+     "arkode integrators for structure modes that oscillate within a fluid step (stable with newmark only). "     \
+     "docs/theory-coupling.md section 10."},                                                                      \
     {"aitken_initial_omega", MPS_PARAM_REAL, "0.5", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",                       \
      "added_mass = aitken: relaxation of the first sub-iteration of each step (Aitken's omega after it)."}
 
@@ -73,7 +79,7 @@ typedef struct cpl_common {
     int multires;           /* the fluid's multires: 0 off, 1 volume, 2 common, 3 max (MR-6) */
     const char *who;        /* "coupling.pressure_gradient" */
     /* added_mass = aitken */
-    bool ait_on;
+    bool ait_on, ait_mean;
     int ait_max, iter;
     mps_real ait_tol, ait_omega0, omega;
     mps_real *snap_pos, *snap_vel, *snap_p; /* [2n], [2n], [n] state at the start of PRESSURE */

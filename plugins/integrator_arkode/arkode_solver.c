@@ -49,6 +49,11 @@ struct ak_solver {
     mps_err cb_err;
     char ark_msg[512];
     double h;
+    /* start time and step-size hint of the last outer step: a step repeated
+     * from the same start (the coupling's interface sub-iterations) takes the
+     * same hint, so every pass is the same map of the load */
+    double t_start, h_start;
+    bool started;
 };
 
 static const char erk_examples[] =
@@ -495,6 +500,9 @@ mps_status ak_step(ak_solver *s, mps_core *core, mps_real t, mps_real dt, const 
     /* The load and the constrained values jump between outer steps: restart
      * the method there, keeping the last internal step size as the first guess. */
     ARKStepReset(s->mem, t, s->y);
+    if (s->started && t == s->t_start)
+        s->h = s->h_start;
+    s->started = true, s->t_start = t, s->h_start = s->h;
     ARKStepSetInitStep(s->mem, s->h > 0.0 ? fmin(s->h, dt) : 0.0);
     ARKStepSetStopTime(s->mem, t + dt);
     ak_counts c0 = read_counts(s);

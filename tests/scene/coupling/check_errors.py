@@ -133,17 +133,22 @@ r = ck.run(pen_ini, out, expect=1)
 ck.check("inside structure body 'block'" in r.stderr, f"penetration message: {r.stderr.strip()[:200]}")
 ck.check(os.path.exists(os.path.join(out, "last_good.vtp")), "penetration: last_good.vtp written")
 ck.check(common.summary(out).get("status") == "numerical failure", "penetration: summary.json status")
-# added_mass = aitken repeats the solid step from the state at the step's start: only
-# the symplectic integrator can, and only with the held load (load = linear keeps the
-# previous load as state). Both refusals are bad input on [coupling] added_mass.
+# added_mass = aitken repeats the solid step from the state at the step's start: every
+# integrator can (newmark and arkode restart from pos/vel), but only with the held load
+# (load = linear keeps the previous load as state): that refusal is bad input on
+# [coupling] added_mass; the three integrators are accepted.
 PLATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "configs", "plate_under_water.ini")
-for name, sets, want in (("newmark", ["solid.integrator.type=newmark"], "only the symplectic integrator"),
+for name, sets, want in (("symplectic", [], None), ("newmark", ["solid.integrator.type=newmark"], None),
+                         ("arkode", ["solid.integrator.type=arkode"], None),
                          ("load_linear", ["solid.integrator.load=linear"], "load = held")):
     cmd = ["check", PLATE, "--set", "coupling.added_mass=aitken"]
     for kv in sets:
         cmd += ["--set", kv]
     r = subprocess.run([mpsfsi] + cmd, capture_output=True, text=True, timeout=60)
-    ck.check(r.returncode == 2 and want in r.stderr and "[coupling] added_mass" in r.stderr,
-             f"aitken with {name}: exit {r.returncode} (want 2), message: {r.stderr.strip()[-200:]}")
+    if want is None:
+        ck.check(r.returncode == 0, f"aitken with {name}: exit {r.returncode} (want 0): {r.stderr.strip()[-200:]}")
+    else:
+        ck.check(r.returncode == 2 and want in r.stderr and "[coupling] added_mass" in r.stderr,
+                 f"aitken with {name}: exit {r.returncode} (want 2), message: {r.stderr.strip()[-200:]}")
 
 sys.exit(ck.done())
