@@ -61,6 +61,22 @@ test('panel_gm100_coarse', python3,
          ['--set', 'simulation.end_time=15e-3', '--set', 'output.every=1e-3'],
   depends : wedge_deps, suite : 'scene', timeout : 240)
 
+# GM100 with the paper's incompressible PPE (sound_speed = 0): the light panel
+# (rho_s / rho_f = 0.52) held by interface sub-iterations on its mean velocity
+# ([coupling] added_mass = aitken, docs/theory-coupling.md section 10), at
+# delta/d0 = 2 (d0 = 7 mm) to 25 ms, dt_max 5e-5; force window 13-25 ms (P1
+# wetted after Wagner's 10.0 ms). Measured 2026-12-15: 0.62 x Wagner, largest
+# structure speed 0.38 m/s, 26 s. The same run with the staggered scheme
+# (added_mass = none) fails it: the P1 pressure is still rising at 25 ms
+# (57 kPa, its step-to-step alternation 2.8 -> 11.5 kPa over 15-20 / 20-25 ms).
+test('panel_gm100_incompressible_coarse', python3,
+  args : [files('check_panel.py'), mpsfsi_exe, wedge_cfg / 'panel_gm100.ini',
+          meson.current_build_dir() / 'panel_gm100_incompressible', '13e-3', '25e-3'] + panel_tank +
+         ['--set', 'simulation.spacing=0.007', '--set', 'fluid.sound_speed=0',
+          '--set', 'coupling.added_mass=aitken', '--set', 'simulation.dt_max=5e-5',
+          '--set', 'simulation.end_time=25e-3', '--set', 'output.every=1e-3'],
+  depends : wedge_deps, suite : 'scene', timeout : 240)
+
 foreach scene : ['elastic_wedge', 'panel_sg', 'panel_gm100']
   foreach case : ['overlap', 'probe', 'rest']
     test('slam_bad_' + case + '_' + scene, python3,
