@@ -488,6 +488,13 @@ mps_status cpl_iter_begin(cpl_common *c, mps_core *core)
  * answers a load with an end-of-step velocity of the opposite sign, and the
  * converged step then amplifies it; its displacement over the step always
  * follows the load (docs/theory-coupling.md section 10). */
+/* The structure velocity of DOF k that the interface iterates on (aitken_interface). */
+static mps_real seen_velocity(const cpl_common *c, const mps_real *x, const mps_real *x0, const mps_real *u,
+                              mps_real dt, size_t k)
+{
+    return c->ait_mean ? (x[k] - x0[k]) / dt : u[k];
+}
+
 mps_status cpl_iter_end(cpl_common *c, mps_core *core)
 {
     if (!c->ait_on)
@@ -498,8 +505,7 @@ mps_status cpl_iter_end(cpl_common *c, mps_core *core)
     const mps_real *x = v.pos + 2 * c->s0, *x0 = c->snap_pos + 2 * c->s0, dt = mps_core_dt(core);
     mps_real rr = 0, du2 = 0, num = 0, den = 0;
     for (size_t k = 0; k < 2 * c->ns; k++) { /* serial sums: the same for any thread count */
-        mps_real uk = c->ait_mean ? (x[k] - x0[k]) / dt : u[k];
-        mps_real r = uk - c->u_if[k], dr = r - c->r_prev[k];
+        mps_real r = seen_velocity(c, x, x0, u, dt, k) - c->u_if[k], dr = r - c->r_prev[k];
         rr += r * r, du2 += (u[k] - u0[k]) * (u[k] - u0[k]);
         num += c->r_prev[k] * dr, den += dr * dr;
     }
@@ -513,7 +519,7 @@ mps_status cpl_iter_end(cpl_common *c, mps_core *core)
     }
     c->omega = c->iter == 0 || den <= 0 ? c->ait_omega0 : -c->omega * num / den;
     for (size_t k = 0; k < 2 * c->ns; k++) {
-        mps_real r = (c->ait_mean ? (x[k] - x0[k]) / dt : u[k]) - c->u_if[k];
+        mps_real r = seen_velocity(c, x, x0, u, dt, k) - c->u_if[k];
         c->u_if[k] += c->omega * r;
         c->r_prev[k] = r;
     }

@@ -51,9 +51,8 @@ struct ak_solver {
     double h;
     /* start time and step-size hint of the last outer step: a step repeated
      * from the same start (the coupling's interface sub-iterations) takes the
-     * same hint, so every pass is the same map of the load */
+     * same hint, so every pass is the same map of the load (NaN: no step yet) */
     double t_start, h_start;
-    bool started;
 };
 
 static const char erk_examples[] =
@@ -392,6 +391,7 @@ mps_status ak_create(const ak_params *p, size_t ns, const mps_solid_model *model
     s->ns = ns;
     s->n = 2 * ns;
     s->model = model;
+    s->t_start = NAN;
     s->pos = pos;
     s->vel = vel;
     s->packed = p->method == AK_DIRK && p->linsol == AK_KLU;
@@ -500,9 +500,9 @@ mps_status ak_step(ak_solver *s, mps_core *core, mps_real t, mps_real dt, const 
     /* The load and the constrained values jump between outer steps: restart
      * the method there, keeping the last internal step size as the first guess. */
     ARKStepReset(s->mem, t, s->y);
-    if (s->started && t == s->t_start)
+    if (t == s->t_start)
         s->h = s->h_start;
-    s->started = true, s->t_start = t, s->h_start = s->h;
+    s->t_start = t, s->h_start = s->h;
     ARKStepSetInitStep(s->mem, s->h > 0.0 ? fmin(s->h, dt) : 0.0);
     ARKStepSetStopTime(s->mem, t + dt);
     ak_counts c0 = read_counts(s);
