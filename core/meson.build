@@ -4,7 +4,7 @@ core_src = files(
   'src/util.c', 'src/kernels.c', 'src/particles.c', 'src/neighbours.c',
   'src/cfg.c', 'src/loader.c',
   'src/io_file.c', 'src/io_vtp.c', 'src/io_json.c', 'src/io_blob.c',
-  'src/schema.c', 'src/core.c', 'src/setup.c', 'src/scene.c', 'src/probes.c', 'src/run.c')
+  'src/schema.c', 'src/core.c', 'src/setup.c', 'src/scene.c', 'src/probes.c', 'src/run.c', 'src/threads.c')
 
 conf = configuration_data()
 conf.set_quoted('MPS_PLUGIN_DIR', plugin_dir)

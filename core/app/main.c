@@ -172,22 +172,26 @@ static int cmd_describe(const char *what)
     return mps_status_exit_code(st);
 }
 
-/* libgomp's default wait policy spins at every barrier. With the PPE's many
- * short parallel regions, a second thread that has to share its core with any
- * other job turns each barrier into a scheduler time slice: a 0.1 s Lobovsky
- * run took 60 s instead of 2.8 s with two threads at load average 3
- * (docs/performance-fluid.md). libgomp reads OMP_WAIT_POLICY when it is loaded,
- * before main(), so the only way to change the default is to set it and start
- * the program again. A user's own OMP_WAIT_POLICY is left alone. */
-static void prefer_passive_openmp_wait(char **argv)
+/* BOUNDED_SPIN: how a thread of the PPE's many short parallel regions waits for the next.
+ * libgomp reads its wait settings when it is loaded, before main(), so the only way to change
+ * the default is to set them and start the program again; a user's own OMP_WAIT_POLICY or
+ * GOMP_SPINCOUNT is left alone. Measured on the 2-core machine (docs/performance-fluid.md,
+ * "Eleventh round"): libgomp's default spin (~300,000 turns) made a 0.1 s Lobovsky run 60 s
+ * instead of 2.8 s as soon as another job shared the cores; passive waits (the program's
+ * choice until 2026-12-15) are safe there but pay a futex sleep and wake-up at every barrier,
+ * 13 % of the two-thread run on an idle machine; a spin of 100,000 turns (about 0.1 ms here)
+ * keeps the threads awake between the regions of one step. The spinning is safe only with the
+ * thread guard of the run loop (core/src/threads.h), which uses fewer threads while other jobs
+ * compete for the cores. */
+static void prefer_bounded_openmp_spin(char **argv)
 {
-    if (getenv("OMP_WAIT_POLICY"))
+    if (getenv("OMP_WAIT_POLICY") || getenv("GOMP_SPINCOUNT"))
         return;
     /* Under valgrind /proc/self/exe is the valgrind tool, not this program. */
     const char *preload = getenv("LD_PRELOAD");
     if (preload && strstr(preload, "vgpreload"))
         return;
-    if (setenv("OMP_WAIT_POLICY", "PASSIVE", 1) != 0)
+    if (setenv("GOMP_SPINCOUNT", "100000", 1) != 0)
         return;
     execv("/proc/self/exe", argv); /* returns only on failure: run with the default policy */
 }
@@ -208,7 +212,7 @@ static void keep_freed_memory(void)
 
 int main(int argc, char **argv)
 {
-    prefer_passive_openmp_wait(argv);
+    prefer_bounded_openmp_spin(argv);
     keep_freed_memory();
     if (argc < 2)
         return bad_usage("no command given", NULL);

@@ -14,6 +14,10 @@
 #include "mps_build_config.h"
 #include "run.h"
 #include "setup.h"
+#include "threads.h"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 static volatile sig_atomic_t stop_signal = 0; /* the one global a signal handler can reach */
 
@@ -40,6 +44,7 @@ typedef struct run_state {
     char *base; /* scene name */
     double wall0, last_progress, last_flush;
     bool tty;
+    mps_thread_guard guard; /* fewer threads while other jobs compete for the cores */
 } run_state;
 
 static mps_status core_pre_step(void *ctx, mps_core *c)
@@ -426,6 +431,14 @@ static mps_status write_summary(run_state *rs, mps_core *c, mps_status st)
         mps_json_obj_end(j);
     }
     mps_json_arr_end(j);
+    mps_json_obj_begin(j, "threads"); /* the thread guard (threads.h) */
+    mps_json_int(j, "configured", rs->guard.full);
+    mps_json_str(j, "adapt", rs->guard.on ? "on" : "off");
+    mps_json_int(j, "fewest", rs->guard.fewest);
+    mps_json_int(j, "reductions", rs->guard.reductions);
+    mps_json_int(j, "increases", rs->guard.increases);
+    mps_json_num(j, "reduced_wall_time", rs->guard.reduced_seconds);
+    mps_json_obj_end(j);
     mps_json_obj_begin(j, "stages"); /* wall time per stage, summed over its hooks */
     for (int sg = 0; sg < MPS_STAGE_COUNT; sg++) {
         double w = 0.0;
@@ -477,9 +490,12 @@ static void progress(run_state *rs, mps_core *c, bool final)
     rs->last_progress = t;
     double frac = c->end_time > 0 ? c->t / c->end_time : 1.0;
     double eta = frac > 0 ? el * (1.0 - frac) / frac : 0.0;
-    fprintf(stderr, "%st = %.5g / %.5g s  step %ld  dt %.3g (%s)  %.1f steps/s  ETA %.0f s%s", rs->tty ? "\r" : "",
+    char threads[64] = "";
+    if (rs->guard.current < rs->guard.full)
+        snprintf(threads, sizeof threads, "  threads %d of %d (cores busy)", rs->guard.current, rs->guard.full);
+    fprintf(stderr, "%st = %.5g / %.5g s  step %ld  dt %.3g (%s)  %.1f steps/s  ETA %.0f s%s%s", rs->tty ? "\r" : "",
             c->t, c->end_time, c->step, c->dt, c->dt_reason ? c->dt_reason : "-", el > 0 ? (double)c->step / el : 0.0,
-            eta, rs->tty ? "\033[K" : "\n");
+            eta, threads, rs->tty ? "\033[K" : "\n");
     if (final && rs->tty)
         fputc('\n', stderr);
 }
@@ -543,6 +559,18 @@ static mps_status save_failure(run_state *rs, mps_core *c)
     return MPS_OK;
 }
 
+/* After a step: the thread guard's window (threads.h). The first reduction is said once;
+ * summary.json counts them all. */
+static void guard_threads(run_state *rs, mps_core *c)
+{
+    int change = mps_thread_guard_after_step(&rs->guard, now());
+    if (change < 0 && rs->guard.reductions == 1)
+        mps_log(c, MPS_LOG_INFO,
+                "other jobs are using the cores: %d of %d threads from step %ld (t = %g s) while they do; "
+                "results do not depend on the count ([simulation] adapt_threads)",
+                rs->guard.current, rs->guard.full, c->step, c->t);
+}
+
 static mps_status loop(run_state *rs, mps_core *c)
 {
     const double eps = 1e-12 * (c->end_time > 0 ? c->end_time : 1.0);
@@ -550,6 +578,7 @@ static mps_status loop(run_state *rs, mps_core *c)
         if (stop_signal)
             return MPS_STOP;
         MPS_TRY(one_step(c));
+        guard_threads(rs, c);
         MPS_TRY(output_if_due(rs, c, false));
         if (c->t + eps >= rs->next_ckpt) {
             MPS_TRY(write_checkpoint(rs, c, "checkpoint.chk"));
@@ -575,6 +604,17 @@ static mps_status start(run_state *rs, mps_core *c, const mps_run_opts *o)
         return MPS_OK;
     }
     return output_if_due(rs, c, true);
+}
+
+/* The thread guard, when the waits spin and the scene lets it adapt the count. */
+static void start_guard(run_state *rs, mps_core *c)
+{
+    int threads = 1;
+#ifdef _OPENMP
+    threads = omp_get_max_threads();
+#endif
+    bool adapt = mps_param_bool(mps_core_section(c, "simulation"), "adapt_threads") && mps_openmp_waits_spin();
+    mps_thread_guard_start(&rs->guard, adapt, threads, now());
 }
 
 static mps_status finish(run_state *rs, mps_core *c, mps_status st)
@@ -624,6 +664,8 @@ mps_status mps_run(const mps_run_opts *o, mps_err *e)
         sigaction(SIGTERM, &sa, NULL);
         if (st == MPS_OK)
             st = start(&rs, c, o);
+        if (st == MPS_OK)
+            start_guard(&rs, c);
         if (st == MPS_OK)
             st = loop(&rs, c);
         if (c->outdir)

@@ -19,6 +19,8 @@ const mps_param mps_schema_simulation[] = {
      "Reorder fluid particles by cell every N steps for memory locality (0: never)."},
     {"threads", MPS_PARAM_INT, "0", 0, 1024, 0, NULL, 0, "",
      "OpenMP threads (0: OpenMP's default). Results are identical whatever the count."},
+    {"adapt_threads", MPS_PARAM_BOOL, "true", 0, 0, NOLIM, NULL, 0, NULL,
+     "With spinning OpenMP waits (the mpsfsi program's default unless OMP_WAIT_POLICY=passive), use fewer threads while other jobs compete for the cores (the threads' run-queue delay over 0.1 s windows) and the configured count again once cores are idle; summary.json counts the changes. Results are identical whatever the count. false: keep the count."},
     {"max_steps", MPS_PARAM_INT, "0", 0, 2000000000, 0, NULL, 0, "",
      "Stop after this many steps even if end_time is not reached (0: no limit)."},
     {0}};

@@ -97,3 +97,11 @@ test('fluid_restart_amg_reuse', python3,
           '--set', 'simulation.spacing=0.01', '--set', 'simulation.end_time=0.15',
           '--set', 'output.every=0.05', '--set', 'fluid.amg_reuse=10'],
   depends : fluid_scene_deps, env : fluid_scene_env, suite : 'scene', timeout : 120)
+
+# The thread guard and thread-count independence (check_thread_guard.py): one thread, two
+# threads with the guard off, and two threads beside a busy process per core (the guard
+# reduces them to one) give the same probes.csv; the guard reports its reduction.
+test('fluid_thread_guard', python3,
+  args : [files('check_thread_guard.py'), mpsfsi_exe, cfg_dir / 'dam_break_lobovsky.ini',
+          meson.current_build_dir() / 'thread_guard'],
+  depends : fluid_scene_deps, suite : 'scene', timeout : 300)

@@ -4,3 +4,7 @@ foreach t : ['kernels', 'neighbours', 'particles']
          dependencies : [mpsfsi_dep, omp_dep]),
        suite : 'unit')
 endforeach
+
+test('core_threads', executable('test_core_threads', files('test_threads.c'),
+       dependencies : [mpsfsi_internal_dep]),
+     suite : 'unit')
