@@ -5,15 +5,7 @@
 
 #include "mpsfsi/kernels.h"
 
-static int fails = 0;
-#define CHECK(cond, ...)                 \
-    do {                                 \
-        if (!(cond)) {                   \
-            fprintf(stderr, __VA_ARGS__); \
-            fputc('\n', stderr);         \
-            fails++;                     \
-        }                                \
-    } while (0)
+#include "unit_check.h"
 
 /* int_0^re c w(r) 2 pi r dr by composite Simpson with 20000 intervals: the
  * integrand is smooth (Wendland) or bounded (MPS: (re/r - 1) r = re - r), so

@@ -4,15 +4,7 @@
 
 #include "mpsfsi/particles.h"
 
-static int fails = 0;
-#define CHECK(cond, ...)                  \
-    do {                                  \
-        if (!(cond)) {                    \
-            fprintf(stderr, __VA_ARGS__); \
-            fputc('\n', stderr);          \
-            fails++;                      \
-        }                                 \
-    } while (0)
+#include "unit_check.h"
 
 int main(void)
 {

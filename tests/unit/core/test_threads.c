@@ -8,15 +8,7 @@
 
 #include "threads.h"
 
-static int fails = 0;
-#define CHECK(cond, ...)                  \
-    do {                                  \
-        if (!(cond)) {                    \
-            fprintf(stderr, __VA_ARGS__); \
-            fputc('\n', stderr);          \
-            fails++;                      \
-        }                                 \
-    } while (0)
+#include "unit_check.h"
 
 static int decide(const mps_thread_guard *g, double delay, double idle, double t)
 {
