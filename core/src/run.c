@@ -663,9 +663,9 @@ mps_status mps_run(const mps_run_opts *o, mps_err *e)
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
         if (st == MPS_OK)
-            st = start(&rs, c, o);
+            start_guard(&rs, c); /* before start: summary.json reports the count of a run that stops there */
         if (st == MPS_OK)
-            start_guard(&rs, c);
+            st = start(&rs, c, o);
         if (st == MPS_OK)
             st = loop(&rs, c);
         if (c->outdir)
