@@ -96,8 +96,8 @@ static bool read_delay(double *s)
         FILE *f = fopen(path, "r");
         if (!f)
             continue; /* a thread that ended meanwhile */
-        unsigned long long run = 0, wait = 0;
-        if (fscanf(f, "%llu %llu", &run, &wait) == 2) {
+        unsigned long long wait = 0;
+        if (fscanf(f, "%*s %llu", &wait) == 1) {
             sum += 1e-9 * (double)wait;
             files++;
         }
@@ -115,11 +115,11 @@ static bool read_idle(double *s)
     FILE *f = fopen("/proc/stat", "r");
     if (!f)
         return false;
-    unsigned long long user, nice, sys, idle, iowait;
-    int got = fscanf(f, "cpu %llu %llu %llu %llu %llu", &user, &nice, &sys, &idle, &iowait);
+    unsigned long long idle, iowait; /* after user, nice and system */
+    int got = fscanf(f, "cpu %*s %*s %*s %llu %llu", &idle, &iowait);
     fclose(f);
     long hz = sysconf(_SC_CLK_TCK);
-    if (got != 5 || hz <= 0)
+    if (got != 2 || hz <= 0)
         return false;
     *s = (double)(idle + iowait) / (double)hz;
     return true;

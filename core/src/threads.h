@@ -2,7 +2,7 @@
  * 2026-12-15), two threads are 1.15x faster than passive waits on an idle 2-core machine and
  * 9x slower than one thread as soon as another job shares the cores: a waiting thread then
  * spins on a core the job needs, and every barrier costs a scheduler time slice
- * (docs/performance-fluid.md, "Eleventh round"). The guard watches the run-queue delay of the
+ * (docs/performance-fluid.md, "Eleventh session"). The guard watches the run-queue delay of the
  * process's threads and uses fewer threads while other jobs compete, the configured count
  * again once cores are idle. Results do not depend on the thread count, so neither do they on
  * the guard. */
@@ -26,13 +26,14 @@ typedef struct mps_thread_guard {
     int fewest;
 } mps_thread_guard;
 
-/* One window's readings, as shares of the window's wall time: delay = summed run-queue delay
- * of this process's threads (threads' worth of waiting for a core), idle = idle cores. */
+/* One window's readings [s]: its wall time, the summed run-queue delay of this process's
+ * threads over it, and the machine's idle time summed over its cores (the rule divides both by
+ * the wall time: threads' worth of waiting for a core, idle cores). */
 typedef struct mps_guard_reading {
     double wall, delay, idle;
 } mps_guard_reading;
 
-/* The length of a window [s] and the decision rule's constants (threads.c). */
+/* The length of a window [s]; the rule's thresholds are in threads.c. */
 #define MPS_GUARD_WINDOW 0.1
 
 /* Starts the guard for `threads` (> 1 to do anything) at wall time t; on = false keeps the count. */

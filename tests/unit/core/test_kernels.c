@@ -5,7 +5,7 @@
 
 #include "mpsfsi/kernels.h"
 
-#include "unit_check.h"
+#include "check.h"
 
 /* int_0^re c w(r) 2 pi r dr by composite Simpson with 20000 intervals: the
  * integrand is smooth (Wendland) or bounded (MPS: (re/r - 1) r = re - r), so
@@ -55,6 +55,6 @@ int main(void)
     CHECK(fabs(mps_kernel_n0(MPS_KERNEL_MPS, re, 1.0) - n0) < 1e-12, "n0 %.15g != %.15g", mps_kernel_n0(MPS_KERNEL_MPS, re, 1.0), n0);
     CHECK(fabs(mps_kernel_lambda0(MPS_KERNEL_MPS, re, 1.0) - l0num / n0) < 1e-12, "lambda0 wrong");
     CHECK(mps_kernel_from_name("wendland") == MPS_KERNEL_WENDLAND && mps_kernel_from_name("gauss") == -1, "names");
-    printf("%s\n", fails ? "FAILED" : "ok");
-    return fails ? 1 : 0;
+    printf("%s\n", check_failures ? "FAILED" : "ok");
+    return check_failures ? 1 : 0;
 }

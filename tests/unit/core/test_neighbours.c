@@ -11,7 +11,7 @@
 
 #include "mpsfsi/neighbours.h"
 
-#include "unit_check.h"
+#include "check.h"
 
 static double rnd(unsigned *s)
 {
@@ -110,6 +110,6 @@ int main(void)
     free(rad);
     free(perm);
     free(seen);
-    printf("%s\n", fails ? "FAILED" : "ok");
-    return fails ? 1 : 0;
+    printf("%s\n", check_failures ? "FAILED" : "ok");
+    return check_failures ? 1 : 0;
 }

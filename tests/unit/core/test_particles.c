@@ -4,7 +4,7 @@
 
 #include "mpsfsi/particles.h"
 
-#include "unit_check.h"
+#include "check.h"
 
 int main(void)
 {
@@ -41,6 +41,6 @@ int main(void)
     CHECK(mps_particles_permute(p, bad, &e3) == MPS_ERR_INTERNAL, "moving non-fluid particles is refused");
     mps_particles_destroy(&p);
     CHECK(p == NULL, "destroy nulls the handle");
-    printf("%s\n", fails ? "FAILED" : "ok");
-    return fails ? 1 : 0;
+    printf("%s\n", check_failures ? "FAILED" : "ok");
+    return check_failures ? 1 : 0;
 }

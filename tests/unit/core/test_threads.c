@@ -8,7 +8,7 @@
 
 #include "threads.h"
 
-#include "unit_check.h"
+#include "check.h"
 
 static int decide(const mps_thread_guard *g, double delay, double idle, double t)
 {
@@ -74,7 +74,7 @@ int main(void)
     two_threads_beside_a_job();
     many_threads();
     off_keeps_the_count();
-    if (fails)
-        fprintf(stderr, "%d failure(s)\n", fails);
-    return fails ? 1 : 0;
+    if (check_failures)
+        fprintf(stderr, "%d failure(s)\n", check_failures);
+    return check_failures ? 1 : 0;
 }

@@ -1,6 +1,7 @@
-/* Minimal assertion helpers for the integrator unit tests. */
-#ifndef INTEG_CHECK_H
-#define INTEG_CHECK_H
+/* Minimal assertion helpers for the unit tests (core, integrators): CHECK reports a failed
+ * condition with its file and line and counts it; main returns 1 if check_failures > 0. */
+#ifndef UNIT_CHECK_H
+#define UNIT_CHECK_H
 
 #include <stdio.h>
 
