@@ -23,8 +23,8 @@
      "Pressure of structure particles that the fluid's correction sees: 'ppe' keeps the PPE's value; "           \
      "'extrapolated' replaces it by the fluid's pressure carried to the particle hydrostatically (Adami et al. "  \
      "2012), 0 where no fluid is within reach; 'max' takes the larger of the two, so that a dry face behind a "   \
-     "thin structure cannot pull the wetted side's pressure down (docs/theory-coupling.md). The load on the "     \
-     "structure always uses the PPE's pressure."},                                                                \
+     "thin structure cannot pull the wetted side's pressure down (docs/theory-coupling.md). pressure_gradient's "  \
+     "load reads them only with its load_pressure = boundary (default: the PPE's values)."},                     \
     {"check_penetration", MPS_PARAM_BOOL, "true", 0, 0, MPS_PARAM_NO_MIN | MPS_PARAM_NO_MAX, NULL, 0, NULL,       \
      "Stop the run (exit 1, last good state saved) when a fluid particle is found inside the structure."},       \
     {"penetration_distance", MPS_PARAM_REAL, "0.5", 0.05, 1.0, 0, NULL, 0, "",                                   \

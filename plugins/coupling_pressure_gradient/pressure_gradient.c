@@ -24,12 +24,22 @@
  * handed back to the structure), the boundary pressure the fluid's correction
  * sees, the relaxation filter and the interpenetration check.
  *
- * Stages: PREDICT (-10) keeps r^k; CORRECT (-10, before the fluid moves its
- * particles) evaluates the load at r* with the PPE's p^{k+1}, the positions at
- * which the fluid's own correction uses the same pressure; CORRECT (-5) sets
- * the boundary pressure; COUPLE writes acc_fluid; POST_STEP checks
- * interpenetration. */
+ * Which pressure of the structure particles enters the load's gradient
+ * (`load_pressure`): `ppe` (default), the PPE's own values; or `boundary`, the
+ * values the fluid's correction reads after `boundary_pressure` has set them,
+ * so that fluid and structure exchange momentum through one pressure field.
+ * The PPE's values of structure particles carry a part that grows as the step
+ * shrinks: with `ppe` the impulse on a rigid wedge at 30 m/s doubled for an
+ * 8x smaller step while the fluid's momentum change stayed within 9 %
+ * (docs/theory-coupling.md, "Which pressure the load uses").
+ *
+ * Stages: PREDICT (-10) keeps r^k; CORRECT (-10, load_pressure = ppe) or
+ * CORRECT (-4, boundary; after CORRECT -5 sets the boundary pressure) evaluates
+ * the load at r*, before the fluid (CORRECT 0) moves its particles, i.e. at the
+ * positions where the fluid's correction uses the same pressure; COUPLE writes
+ * acc_fluid; POST_STEP checks interpenetration. */
 #include <math.h>
+#include <stdbool.h>
 #include <string.h>
 
 #include "cpl_common.h"
@@ -37,10 +47,17 @@
 
 typedef struct cpg {
     cpl_common cm;
+    bool load_ppe; /* load_pressure = ppe: the load's gradient reads the PPE's structure pressures */
 } cpg;
 
 static const mps_param cpg_params[] = {
     CPL_COMMON_PARAMS,
+    {"load_pressure", MPS_PARAM_CHOICE, "ppe", 0, 0, 0, "ppe|boundary", 0, NULL,
+     "Pressure of the structure particles in the load's gradient. ppe: the PPE's own values; the load then "
+     "grows as the step shrinks below the fluid's Courant step (rigid wedge at 30 m/s, dt 2.5e-6 s: impulse "
+     "+102 % of the water's momentum change). boundary: the values the fluid's correction sees "
+     "(boundary_pressure), 0 on dry-face particles; it follows the water's momentum at any step (+15 % there) "
+     "but reads +2.8 % in the still tank (ppe: -1.4 %). docs/theory-coupling.md section 11."},
     {0}};
 
 static const mps_field_decl cpg_fields[] = {
@@ -64,6 +81,7 @@ static mps_status cpg_create(mps_core *core, const mps_section *sec, void **out)
     cpg *g = mps_alloc(sizeof *g);
     if (!g)
         return mps_err_set(mps_core_err(core), MPS_ERR_INTERNAL, "coupling.pressure_gradient: out of memory");
+    g->load_ppe = mps_param_choice(sec, "load_pressure") == 0;
     mps_status st = cpl_common_create(&g->cm, core, sec, "[coupling] type = pressure_gradient");
     if (st != MPS_OK) {
         cpg_destroy(g);
@@ -101,13 +119,50 @@ static mps_status pressure_load(cpg *g, mps_core *core, const mps_pview *v)
     return MPS_OK;
 }
 
-static mps_status cpg_compute(void *ctx, mps_core *core)
+/* load_pressure = boundary: the gradient reads the boundary pressure of the wetted
+ * structure particles and 0 at the dry-face ones (the PPE's Dirichlet value), which
+ * the extrapolation gives the wetted side's pressure when the plate is thinner than
+ * the kernel's reach. */
+static mps_status boundary_load(cpg *g, mps_core *core, const mps_pview *v)
 {
-    cpg *g = ctx;
+    mps_particles *P = mps_core_particles(core);
+    mps_field ffs = mps_field_find(P, MPS_FIELD_FREE_SURFACE);
+    const int32_t *fs = ffs >= 0 ? mps_field_int(P, ffs) : NULL;
+    mps_real *p = mps_field_real(P, g->cm.f_p);
+    /* cm.pext, the extrapolation's scratch (done at CORRECT -5), keeps the values the
+     * fluid reads while the dry faces read 0; they are put back before the fluid's CORRECT */
+    if (fs)
+        for (size_t k = 0; k < g->cm.ns; k++) {
+            g->cm.pext[k] = p[g->cm.s0 + k];
+            if (fs[g->cm.s0 + k])
+                p[g->cm.s0 + k] = 0.0;
+        }
+    mps_status st = pressure_load(g, core, v);
+    if (fs)
+        for (size_t k = 0; k < g->cm.ns; k++)
+            p[g->cm.s0 + k] = g->cm.pext[k];
+    return st;
+}
+
+static mps_status compute_load(cpg *g, mps_core *core)
+{
     mps_pview v = mps_particles_view(mps_core_particles(core));
-    MPS_TRY(pressure_load(g, core, &v));
+    MPS_TRY(g->load_ppe ? pressure_load(g, core, &v) : boundary_load(g, core, &v));
     cpl_ds_reaction(&g->cm, &v, mps_core_nlist(core), mps_core_dt(core));
     return MPS_OK;
+}
+
+/* CORRECT -10 (load_pressure = ppe) and -4 (boundary): one of the two computes the load. */
+static mps_status cpg_compute_ppe(void *ctx, mps_core *core)
+{
+    cpg *g = ctx;
+    return g->load_ppe ? compute_load(g, core) : MPS_OK;
+}
+
+static mps_status cpg_compute_boundary(void *ctx, mps_core *core)
+{
+    cpg *g = ctx;
+    return g->load_ppe ? MPS_OK : compute_load(g, core);
 }
 
 static mps_status cpg_extrapolate(void *ctx, mps_core *core)
@@ -139,7 +194,8 @@ static const mps_hook cpg_hooks[] = {
     {MPS_STAGE_SOLID, 10, cpg_iter_end, "coupling_iteration"},
     {MPS_STAGE_PREDICT, -10, cpg_keep_pos, "coupling_keep_pos"},
     {MPS_STAGE_CORRECT, -5, cpg_extrapolate, "coupling_boundary_pressure"},
-    {MPS_STAGE_CORRECT, -10, cpg_compute, "coupling_load"},
+    {MPS_STAGE_CORRECT, -10, cpg_compute_ppe, "coupling_load"},
+    {MPS_STAGE_CORRECT, -4, cpg_compute_boundary, "coupling_load_boundary"},
     {MPS_STAGE_COUPLE, 0, cpg_couple, "coupling_write"},
     {MPS_STAGE_POST_STEP, -5, cpg_check, "coupling_penetration"},
     {0}};

@@ -22,6 +22,10 @@ test('coupling_drop_momentum', python3,
   args : [files('check_drop.py'), mpsfsi_exe, files('drop_on_plate.ini'), meson.current_build_dir() / 'drop'],
   depends : coupling_depends, env : coupling_env, suite : 'scene', timeout : 120)
 
+test('coupling_dt_momentum', python3,
+  args : [files('check_dt_momentum.py'), mpsfsi_exe, files('rigid_wedge.ini'), meson.current_build_dir() / 'dt_momentum'],
+  depends : coupling_depends, env : coupling_env, suite : 'scene', timeout : 120)
+
 test('coupling_elastic_gate', python3,
   args : [files('check_gate.py'), mpsfsi_exe, meson.project_source_root() / 'configs/elastic_gate.ini',
           meson.current_build_dir() / 'gate',
