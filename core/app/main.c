@@ -179,9 +179,10 @@ static int cmd_describe(const char *what)
  * "Eleventh session"): libgomp's default spin (~300,000 turns) made a 0.1 s Lobovsky run 60 s
  * instead of 2.8 s as soon as another job shared the cores; passive waits (the program's
  * choice until 2026-12-15) are safe there but pay a futex sleep and wake-up at every barrier,
- * 13 % of the two-thread run on an idle machine; a spin of 100,000 turns keeps the threads awake between the regions of one step. The spinning is safe only with the
- * thread guard of the run loop (core/src/threads.h), which uses fewer threads while other jobs
- * compete for the cores. */
+ * 13 % of the two-thread run on an idle machine; a spin of 100,000 turns keeps the threads
+ * awake between the regions of one step. The spinning is safe only with the thread guard of
+ * the run loop (core/src/threads.h), which uses fewer threads while other jobs compete for
+ * the cores. */
 static void prefer_bounded_openmp_spin(char **argv)
 {
     if (getenv("OMP_WAIT_POLICY") || getenv("GOMP_SPINCOUNT"))

@@ -96,15 +96,12 @@ static mps_status cpg_create(mps_core *core, const mps_section *sec, void **out)
 static mps_status cpg_keep_pos(void *ctx, mps_core *core) { return cpl_keep_positions(&((cpg *)ctx)->cm, core); }
 
 /* -<grad p>_i / rho_S,i on every structure particle (Eq. 8's F_{F to S}), with
- * the PPE's pressure. The whole structure takes part: the sum of -V <grad p>
- * over it is the surface integral of p only if the interior, where p falls to
- * 0 at dry faces, counts too. */
-static mps_status pressure_load(cpg *g, mps_core *core, const mps_pview *v)
+ * the pressure field as it stands (fs: the fluid's free-surface flags, or NULL).
+ * The whole structure takes part: the sum of -V <grad p> over it is the surface
+ * integral of p only if the interior, where p falls to 0 at dry faces, counts too. */
+static mps_status pressure_load(cpg *g, mps_core *core, const mps_pview *v, const int32_t *fs)
 {
     const mps_fluid_ops *ops = g->cm.ops;
-    mps_particles *P = mps_core_particles(core);
-    mps_field ffs = mps_field_find(P, MPS_FIELD_FREE_SURFACE);
-    const int32_t *fs = ffs >= 0 ? mps_field_int(P, ffs) : NULL;
     for (size_t k = 0; k < g->cm.ns; k++) {
         size_t i = g->cm.s0 + k;
         mps_real grad[2] = {0, 0};
@@ -119,35 +116,32 @@ static mps_status pressure_load(cpg *g, mps_core *core, const mps_pview *v)
     return MPS_OK;
 }
 
-/* load_pressure = boundary: the gradient reads the boundary pressure of the wetted
- * structure particles and 0 at the dry-face ones (the PPE's Dirichlet value), which
- * the extrapolation gives the wetted side's pressure when the plate is thinner than
- * the kernel's reach. */
-static mps_status boundary_load(cpg *g, mps_core *core, const mps_pview *v)
+/* The load with the PPE's structure pressures (ppe, at CORRECT -10) or with the boundary
+ * pressure the fluid's correction reads (boundary, at CORRECT -4). With boundary the
+ * dry-face (Dirichlet) particles read their PPE value 0 for the load: the extrapolation
+ * gives them the wetted side's pressure when the plate is thinner than the kernel's reach.
+ * cm.pext, the extrapolation's scratch (done at CORRECT -5), keeps their boundary values,
+ * which are put back before the fluid's CORRECT reads them. */
+static mps_status compute_load(cpg *g, mps_core *core)
 {
     mps_particles *P = mps_core_particles(core);
+    mps_pview v = mps_particles_view(P);
     mps_field ffs = mps_field_find(P, MPS_FIELD_FREE_SURFACE);
     const int32_t *fs = ffs >= 0 ? mps_field_int(P, ffs) : NULL;
     mps_real *p = mps_field_real(P, g->cm.f_p);
-    /* cm.pext, the extrapolation's scratch (done at CORRECT -5), keeps the values the
-     * fluid reads while the dry faces read 0; they are put back before the fluid's CORRECT */
-    if (fs)
-        for (size_t k = 0; k < g->cm.ns; k++) {
-            g->cm.pext[k] = p[g->cm.s0 + k];
-            if (fs[g->cm.s0 + k])
-                p[g->cm.s0 + k] = 0.0;
-        }
-    mps_status st = pressure_load(g, core, v);
-    if (fs)
+    bool dry_zero = !g->load_ppe && fs;
+    if (dry_zero)
         for (size_t k = 0; k < g->cm.ns; k++)
-            p[g->cm.s0 + k] = g->cm.pext[k];
-    return st;
-}
-
-static mps_status compute_load(cpg *g, mps_core *core)
-{
-    mps_pview v = mps_particles_view(mps_core_particles(core));
-    MPS_TRY(g->load_ppe ? pressure_load(g, core, &v) : boundary_load(g, core, &v));
+            if (fs[g->cm.s0 + k]) {
+                g->cm.pext[k] = p[g->cm.s0 + k];
+                p[g->cm.s0 + k] = 0.0;
+            }
+    mps_status st = pressure_load(g, core, &v, fs);
+    if (dry_zero)
+        for (size_t k = 0; k < g->cm.ns; k++)
+            if (fs[g->cm.s0 + k])
+                p[g->cm.s0 + k] = g->cm.pext[k];
+    MPS_TRY(st);
     cpl_ds_reaction(&g->cm, &v, mps_core_nlist(core), mps_core_dt(core));
     return MPS_OK;
 }
