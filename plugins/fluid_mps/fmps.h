@@ -26,6 +26,8 @@ enum fmps_precond { FMPS_PRECOND_IC0 = 0, FMPS_PRECOND_SGS = 1, FMPS_PRECOND_AMG
 enum fmps_gc_wall { FMPS_GC_WALL_GC = 0, FMPS_GC_WALL_STANDARD = 1 };
 enum fmps_multires { FMPS_MR_OFF = 0, FMPS_MR_VOLUME = 1, FMPS_MR_COMMON = 2, FMPS_MR_MAX = 3 };
 enum fmps_fs_aux { FMPS_FS_SCAN = 0, FMPS_FS_COUNT = 1, FMPS_FS_NONE = 2, FMPS_FS_AUTO = 3 };
+/* free-surface test of a candidate with a structure particle in its support */
+enum fmps_fs_structure { FMPS_FSS_COUNT = 0, FMPS_FSS_SECTOR = 1 };
 
 /* multires = common: the lattice constants of a row of particles of diameter d < d_max, whose
  * own lattice is seen with the support re d_max = (re d_max/d) d (MR-3), as factors onto the
@@ -58,6 +60,7 @@ typedef struct fmps_opts {
     mps_real beta_fs;       /* free surface: n* < beta n0 */
     int fs_aux;             /* enum fmps_fs_aux: auxiliary free-surface criterion */
     mps_real fs_count_ratio;/* free surface (fs_aux = count): neighbour count < ratio * N0 */
+    int fs_structure;       /* enum fmps_fs_structure: the test next to a structure */
     mps_real sound_speed;   /* artificial compressibility of the PPE, 0 = off */
     mps_real courant, visc_number; /* time-step limits */
     mps_real cholmod_switch; /* CHOLMOD's supernodal_switch: supernodal when flops/nnz(L) >= this */

@@ -59,6 +59,8 @@ static const mps_param fmps_params[] = {
      "Free surface, auxiliary test for a particle with n* < beta n0: scan (surface if it has fewer than 0.65 N0 neighbours, or fewer than 0.85 N0 and no particle within d of the point 2 d ahead along its outward normal), count (fewer neighbours than fs_count_ratio N0), none (beta alone, the standard MPS rule) or auto (scan with source = hs, none with source = standard: the number-density source of a particle kept as an unknown with n* < beta n0 measures missing neighbours, not compression). See docs/theory-fluid.md."},
     {"fs_count_ratio", MPS_PARAM_REAL, "0.8", 0.0, 1.0, 0, NULL, 0, "",
      "Free surface, fs_aux = count: a particle with n* < beta n0 is a surface one only if it also has fewer neighbours than this share of a full lattice's (0: beta alone decides)."},
+    {"fs_structure", MPS_PARAM_CHOICE, "sector", 0, 0, 0, "count|sector", 0, NULL,
+     "Free surface of a fluid candidate (n* < beta n0) with a structure particle in its support (fs_aux scan or count): count (fewer neighbours than fs_count_ratio N0) or sector (the count test; a dense candidate, n* >= 0.9 n0, that it flags must also have an empty sector wider than 120 deg among its fluid, wet-wall and dummy neighbours and the structure particles within 1.5 d: a particle in the stretched water under a slamming keel keeps its pressure, a surface or spray particle does not). See docs/theory-fluid.md."},
     {"clamp_negative", MPS_PARAM_BOOL, "false", 0, 0, NOLIM, NULL, 0, NULL,
      "Set negative pressures to 0 after the solve (off by default: it removes tension but is not mass-consistent; standard MPS codes such as MPS-Basic do it, and the standard-scheme rows of docs/validation-fluid.md use it)."},
     {"ppe_solver", MPS_PARAM_CHOICE, "cholmod", 0, 0, 0, "cholmod|pcg", 0, NULL,
@@ -157,6 +159,7 @@ static mps_status read_opts(fmps_opts *o, const mps_section *s)
     if (o->fs_aux == FMPS_FS_AUTO) /* the standard source needs the standard rule (docs/theory-fluid.md) */
         o->fs_aux = o->source == FMPS_SOURCE_STANDARD ? FMPS_FS_NONE : FMPS_FS_SCAN;
     o->fs_count_ratio = mps_param_real(s, "fs_count_ratio");
+    o->fs_structure = mps_param_choice(s, "fs_structure");
     o->clamp_negative = mps_param_bool(s, "clamp_negative");
     o->solver = mps_param_choice(s, "ppe_solver");
     o->pcg_tol = mps_param_real(s, "pcg_tol");

@@ -8,6 +8,7 @@
  * which is symmetric positive definite as long as every connected group of
  * unknowns touches a Dirichlet (free-surface) particle or kappa > 0. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <omp.h>
@@ -285,6 +286,76 @@ static bool near_solid(const fmps_opts *o, const fmps_view *v, size_t i)
     return false;
 }
 
+/* Free surface next to a structure, fs_structure = sector. The count test flags fluid
+ * particles inside the impact zone of a slamming body: under a wedge's keel the flow
+ * stretches the second row (13-16 of 20 neighbours), and at the contact region the first
+ * row sits 1.2-1.3 d from the face's particles. One such p = 0 point inside a wetted
+ * region a few particles wide pulls the whole region's pressure down (the keel probe of
+ * configs/elastic_wedge.ini fell from 5.5-7 MPa to 1.6-2.5 MPa in every snapshot that had
+ * one; docs/validation-wedge.md). A surface particle has an empty angular sector on its
+ * air side; a particle wedged between the water and a wetted face, or inside a stretched
+ * interior, has none. The sector is taken among the neighbours that close it: fluid,
+ * dummy and wet wall particles in the support (as scan_blocker), and structure particles
+ * only within FMPS_FS_SECTOR_SOLID d_ij, i.e. in contact (DS keeps pairs at >= 0.9 d),
+ * so that an approaching body does not hide the surface before it touches (the gap that
+ * the scan made, near_solid). A flat surface's top row has a 180 deg sector, a lattice
+ * interior 45 deg; 120 deg leaves a margin either way. */
+#define FMPS_FS_SECTOR_GAP (2.0 * M_PI / 3.0)
+#define FMPS_FS_SECTOR_SOLID 1.5
+#define FMPS_FS_SECTOR_MAXN 256
+/* Only dense candidates (n* >= 0.9 n0) take the sector test. A spray particle on the SG panel's
+ * face, 30 mm ahead of the wetted region (n/n0 0.65-0.69, 11-12 neighbours, 6-7 of them the
+ * panel's), had no empty sector (the face on one side, two fluid neighbours on the other); kept
+ * as an unknown it took 406-441 kPa and made the P1 probe's largest value (scene test
+ * panel_sg_coarse). The particles inside the impact zone have 0.91-0.97 n0. */
+#define FMPS_FS_SECTOR_DENSE 0.9
+
+static bool sector_blocker(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, size_t i, size_t j)
+{
+    if (!in_support(o, v, i, j))
+        return false;
+    if (v->role[j] != MPS_ROLE_SOLID)
+        return scan_blocker(o, v, in, j);
+    mps_real dx = v->pos[2 * j] - v->pos[2 * i], dy = v->pos[2 * j + 1] - v->pos[2 * i + 1];
+    mps_real reach = FMPS_FS_SECTOR_SOLID * fmps_dij(v, i, j);
+    return dx * dx + dy * dy < reach * reach;
+}
+
+static int compare_angles(const void *a, const void *b)
+{
+    mps_real x = *(const mps_real *)a, y = *(const mps_real *)b;
+    return (x > y) - (x < y);
+}
+
+static bool surface_by_sector(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, size_t i)
+{
+    const mps_index *st = v->nl->start, *ix = v->nl->idx;
+    mps_real ang[FMPS_FS_SECTOR_MAXN];
+    size_t m = 0;
+    for (mps_index k = st[i]; k < st[i + 1] && m < FMPS_FS_SECTOR_MAXN; k++) {
+        size_t j = (size_t)ix[k];
+        if (j != i && sector_blocker(o, v, in, i, j))
+            ang[m++] = atan2(v->pos[2 * j + 1] - v->pos[2 * i + 1], v->pos[2 * j] - v->pos[2 * i]);
+    }
+    if (m < 2)
+        return true;
+    qsort(ang, m, sizeof ang[0], compare_angles);
+    mps_real widest = 2.0 * M_PI - (ang[m - 1] - ang[0]);
+    for (size_t k = 1; k < m; k++)
+        widest = fmax(widest, ang[k] - ang[k - 1]);
+    return widest > FMPS_FS_SECTOR_GAP;
+}
+
+static bool surface_by_count(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, size_t i)
+{
+    if (o->fs_count_ratio > 0.0 && in->count[i] >= o->fs_count_ratio * o->n0_count)
+        return false;
+    if (o->fs_structure == FMPS_FSS_SECTOR && v->role[i] == MPS_ROLE_FLUID &&
+        in->nd[i] >= FMPS_FS_SECTOR_DENSE * o->n0 && near_solid(o, v, i))
+        return surface_by_sector(o, v, in, i);
+    return true;
+}
+
 /* Free surface (Dirichlet p = 0): n* < beta n0, confirmed by the auxiliary criterion
  * fs_aux: the scan above (default), or "fewer neighbours than fs_count_ratio N0", or
  * none. Splashes and isolated particles pass every test; detached groups are handled
@@ -303,7 +374,7 @@ static void flag_free_surface(const fmps_opts *o, const fmps_view *v, const fmps
                 fs[i] = in->count[i] < FMPS_FS_SPARSE * o->n0_count ||
                         (in->count[i] < FMPS_FS_DENSE * o->n0_count && surface_by_scan(o, v, in, i));
             else if (o->fs_aux != FMPS_FS_NONE)
-                fs[i] = o->fs_count_ratio <= 0.0 || in->count[i] < o->fs_count_ratio * o->n0_count;
+                fs[i] = surface_by_count(o, v, in, i);
             else
                 fs[i] = 1;
         }

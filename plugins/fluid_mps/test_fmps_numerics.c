@@ -10,6 +10,11 @@
  *  5. Free surface (fs_aux = scan) in a tank on the lattice with one vacancy inside the
  *     water: exactly the top row is Dirichlet, corner particles against the side walls
  *     included, the vacancy's neighbours (n/n0 = 0.81) are not.
+ *  5b. Free surface next to a structure (fs_structure): on particle sets taken from the wedge
+ *     and SG scenes the sector test keeps a second-row particle under the wedge's keel as an
+ *     unknown and a spray particle on the SG face Dirichlet, as the count test flags both; on a
+ *     lattice tank with a plate over the water it never adds a flag and keeps the surface beside
+ *     the plate Dirichlet.
  *  6. Collision model: a head-on pair closer than collision_distance d leaves with
  *     restitution times its approach speed and its momentum unchanged; a particle hitting
  *     a wall particle rebounds with restitution times its speed; separating pairs and
@@ -626,6 +631,223 @@ static void test_free_surface(void)
     }
 }
 
+/* 5b. Free surface next to a structure (fs_structure): a tank of water on the lattice with a
+ *     3-row solid plate over its middle columns, its lowest row GAP d above the top fluid
+ *     row (the 1.2-1.4 d between the first fluid row and a slamming wedge's face particles
+ *     of configs/elastic_wedge.ini). The top-row particles under the plate have fewer
+ *     than 0.8 N0 neighbours, so the count test makes them Dirichlet although the plate closes
+ *     them in; the sector test keeps them as unknowns. The top-row particles beside the
+ *     plate (a solid particle in their support, the air above them) stay Dirichlet with both. */
+static void structure_surface_flags(mps_real gap, int rule, int *under, int *beside, int *n_under,
+                                    int *n_beside, mps_real *nd_under, mps_real *cnt_under)
+{
+    const mps_real d = 0.01;
+    const int nw = 24, nh = 8, p0 = 8, p1 = 16;
+    fmps_opts o = plugin_support_opts();
+    o.fs_aux = FMPS_FS_SCAN;
+    o.fs_count_ratio = 0.8; /* the plugin's defaults */
+    o.fs_structure = rule;
+    cloud c = {0};
+    build_tank(&c, d, nw, nh, nh + 8);
+    for (int a = p0; a < p1; a++)
+        for (int b = 0; b < 3; b++)
+            cloud_add(&c, (a + 0.5) * d, (nh - 0.5 + gap + b) * d, d, MPS_ROLE_SOLID);
+    int32_t *fs = calloc(c.n, sizeof *fs);
+    mps_real *nd = calloc(c.n, sizeof *nd), *cnt = calloc(c.n, sizeof *cnt);
+    fmps_view v = cloud_view(&c, &o);
+    fmps_number_density(&o, &v, nd, cnt);
+    surface_flags(&o, &c, fs);
+    *under = *beside = *n_under = *n_beside = 0;
+    for (size_t i = 0; i < c.n; i++) {
+        int a = (int)floor(c.pos[2 * i] / d), b = (int)floor(c.pos[2 * i + 1] / d);
+        if (c.role[i] != MPS_ROLE_FLUID || b != nh - 1)
+            continue;
+        if (a >= p0 + 1 && a < p1 - 1) { /* under the plate, a column in from its ends */
+            *under += fs[i];
+            (*n_under)++;
+            *nd_under = nd[i] / o.n0;
+            *cnt_under = cnt[i];
+        } else if (a >= p0 - 3 && a < p0 - 1) { /* beside it, the plate's end in their support */
+            *beside += fs[i];
+            (*n_beside)++;
+        }
+    }
+    free(fs);
+    free(nd);
+    free(cnt);
+    cloud_free(&c);
+}
+
+/* Particles (x, y [mm] relative to the flagged one, role) of configs/elastic_wedge.ini at
+ * delta/d0 = 5 (d = 8 mm), fs_structure = count, from the snapshots in which the keel probe
+ * fell to 1.6-2.5 MPa: a first-row particle 1.2-1.3 d from the face, inside Wagner's wetted
+ * half-width (160 us), and a second-row particle under the keel (357 us). */
+/* t = 160 us: 33 particles within 26 mm */
+static const mps_real keel_160[][3] = {
+    {0.00, 0.00, 0},
+    {6.68, 3.26, 0},
+    {-2.15, -8.00, 0},
+    {6.02, -6.19, 0},
+    {-5.22, 8.42, 3},
+    {-10.13, -0.35, 0},
+    {2.66, 9.81, 3},
+    {-10.81, -8.64, 0},
+    {14.45, 2.42, 0},
+    {-13.10, 7.02, 3},
+    {13.64, -5.96, 0},
+    {10.54, 11.20, 3},
+    {-2.86, -15.21, 0},
+    {5.28, -14.72, 0},
+    {-6.61, 16.29, 3},
+    {1.27, 17.69, 3},
+    {-19.23, -1.07, 0},
+    {-11.29, -15.66, 0},
+    {13.14, -14.28, 0},
+    {-14.49, 14.90, 3},
+    {9.15, 19.08, 3},
+    {-19.67, -9.10, 0},
+    {-20.98, 5.63, 3},
+    {21.31, -5.26, 0},
+    {21.97, 3.34, 0},
+    {18.42, 12.59, 3},
+    {4.82, -22.70, 0},
+    {-3.31, -23.11, 0},
+    {20.88, -13.92, 0},
+    {-8.00, 24.17, 3},
+    {-0.12, 25.56, 3},
+    {-19.89, -16.07, 0},
+    {12.78, -22.36, 0}};
+/* t = 357 us: 31 particles within 26 mm */
+static const mps_real keel_357[][3] = {
+    {0.00, 0.00, 0},
+    {-0.33, -6.81, 0},
+    {1.33, 6.80, 0},
+    {9.63, 1.12, 0},
+    {-9.95, 0.00, 0},
+    {8.81, -5.93, 0},
+    {-9.62, -6.81, 0},
+    {-11.28, 6.80, 0},
+    {-1.73, 13.14, 3},
+    {-0.39, -13.72, 0},
+    {10.53, 8.95, 0},
+    {-8.22, 13.14, 3},
+    {8.60, -13.04, 0},
+    {6.15, 14.54, 3},
+    {-9.56, -13.72, 0},
+    {17.89, -5.46, 0},
+    {19.19, 1.52, 0},
+    {-19.58, 1.12, 0},
+    {-18.76, -5.93, 0},
+    {-0.53, -20.72, 0},
+    {14.04, 15.94, 3},
+    {-3.12, 21.02, 3},
+    {17.40, -12.53, 0},
+    {-16.10, 14.54, 3},
+    {8.25, -20.36, 0},
+    {-6.83, 21.02, 3},
+    {-20.48, 8.95, 0},
+    {-18.54, -13.04, 0},
+    {-9.42, -20.72, 0},
+    {4.76, 22.42, 3},
+    {21.87, 8.09, 0}};
+
+/* A spray particle of configs/panel_sg.ini at delta/d0 = 2 (d = 4.75 mm; the coarse scene test's
+ * tank), 30 mm ahead of Wagner's wetted half-width on the panel's face, from a run without the
+ * density guard FMPS_FS_SECTOR_DENSE: no empty sector (the face on one side, two fluid
+ * neighbours on the other), kept as an unknown, it carried 406-441 kPa for 0.08 ms and made
+ * the P1 probe's largest value (the scene test's wetting-time check failed). */
+/* t = 1.52 ms: 23 particles within 16 mm */
+static const mps_real sg_spray[][3] = {
+    {0.00, 0.00, 0},
+    {2.23, -3.99, 0},
+    {0.87, 4.69, 3},
+    {-3.81, 3.86, 3},
+    {-1.87, -6.03, 0},
+    {5.55, 5.52, 3},
+    {6.37, -5.24, 0},
+    {-8.48, 3.04, 3},
+    {0.05, 9.37, 3},
+    {-4.63, 8.54, 3},
+    {3.32, -9.71, 0},
+    {-1.13, -10.34, 0},
+    {4.72, 10.20, 3},
+    {10.23, 6.34, 3},
+    {-9.31, 7.72, 3},
+    {10.75, -6.01, 0},
+    {-5.01, -12.30, 0},
+    {7.47, -11.04, 0},
+    {-13.16, 2.21, 3},
+    {9.40, 11.02, 3},
+    {-0.08, -15.08, 0},
+    {4.39, -14.94, 0},
+    {-13.99, 6.89, 3}};
+
+/* Flag of the first particle of a snapshot fixture under the given rule. */
+static int fixture_flag(const mps_real (*pts)[3], size_t n, mps_real d, int rule, mps_real *nd0, mps_real *cnt0)
+{
+    fmps_opts o = plugin_support_opts();
+    o.fs_aux = FMPS_FS_SCAN;
+    o.fs_count_ratio = 0.8;
+    o.fs_structure = rule;
+    cloud c = {0};
+    for (size_t k = 0; k < n; k++)
+        cloud_add(&c, 1e-3 * pts[k][0], 1e-3 * pts[k][1], d, (int)pts[k][2]);
+    int32_t *fs = calloc(c.n, sizeof *fs);
+    mps_real *nd = calloc(c.n, sizeof *nd), *cnt = calloc(c.n, sizeof *cnt);
+    fmps_view v = cloud_view(&c, &o);
+    fmps_number_density(&o, &v, nd, cnt);
+    surface_flags(&o, &c, fs);
+    int flag = fs[0];
+    *nd0 = nd[0] / o.n0;
+    *cnt0 = cnt[0];
+    free(fs);
+    free(nd);
+    free(cnt);
+    cloud_free(&c);
+    return flag;
+}
+
+static void test_structure_surface(void)
+{
+    struct {
+        const char *name;
+        const mps_real (*pts)[3];
+        size_t n;
+        mps_real d;
+        int sector_flag; /* expected flag with fs_structure = sector; -1: not asserted */
+    } fx[3] = {
+        /* at the snapshot's (end-of-step) positions this one has n/n0 = 0.89, just below the
+         * guard: both rules flag it; printed, not asserted */
+        {"wedge 160 us, first row", keel_160, sizeof keel_160 / sizeof keel_160[0], 0.008, -1},
+        {"wedge 357 us, second row under the keel", keel_357, sizeof keel_357 / sizeof keel_357[0], 0.008, 0},
+        {"SG 1.52 ms, spray on the face", sg_spray, sizeof sg_spray / sizeof sg_spray[0], 0.00475, 1}};
+    for (int k = 0; k < 3; k++) {
+        mps_real ndr = 0, cnt = 0;
+        int fc = fixture_flag(fx[k].pts, fx[k].n, fx[k].d, FMPS_FSS_COUNT, &ndr, &cnt);
+        int fsct = fixture_flag(fx[k].pts, fx[k].n, fx[k].d, FMPS_FSS_SECTOR, &ndr, &cnt);
+        printf("%s: n/n0 %.3f, %.0f neighbours; Dirichlet with count %d, with sector %d\n", fx[k].name, ndr, cnt,
+               fc, fsct);
+        CHECK(fc == 1, "%s: the count test no longer flags it (the fixture lost its meaning)", fx[k].name);
+        CHECK(fx[k].sector_flag < 0 || fsct == fx[k].sector_flag, "%s: sector gives %d, expected %d", fx[k].name,
+              fsct, fx[k].sector_flag);
+    }
+    const mps_real gaps[] = {1.25, 1.4};
+    for (int g = 0; g < 2; g++) {
+        int u[2], b[2], nu = 0, nb = 0;
+        mps_real ndu = 0, cntu = 0;
+        for (int rule = 0; rule < 2; rule++)
+            structure_surface_flags(gaps[g], rule, &u[rule], &b[rule], &nu, &nb, &ndu, &cntu);
+        printf("plate %.2f d over the water: under it n/n0 %.3f, %.0f neighbours, Dirichlet %d / %d (count) %d / %d "
+               "(sector); beside it %d / %d (count) %d / %d (sector)\n",
+               gaps[g], ndu, cntu, u[0], nu, u[1], nu, b[0], nb, b[1], nb);
+        /* the sector test only ever removes flags of the count test, and the surface beside the
+         * plate (air above, the plate's end in the support) stays Dirichlet */
+        CHECK(u[1] <= u[0], "plate %.2f d: sector flags %d under the plate, count %d", gaps[g], u[1], u[0]);
+        CHECK(nb == 2 && b[1] == nb, "plate %.2f d: %d of %d surface particles beside the plate are Dirichlet",
+              gaps[g], b[1], nb);
+    }
+}
+
 /* A k x k block of fluid at (x0, y0), closed in by 3 layers of dummy particles: full number
  * density, no free surface, no pressure-carrying neighbour outside (a pocket). Its fluid
  * particles are split between the start of the cloud (the first half, indices from 0) and
@@ -931,6 +1153,7 @@ int main(void)
     test_ppe();
     test_hydrostatic(FMPS_SOURCE_HS, 1, 1, 1, 1);
     test_free_surface();
+    test_structure_surface();
     test_isolated();
     test_collision();
     test_structure_dndt();
