@@ -172,6 +172,12 @@ mps_status cpl_common_create(cpl_common *c, mps_core *core, const mps_section *s
     c->pext = mps_alloc((c->ns + 1) * sizeof(mps_real));
     c->prev = mps_alloc((2 * c->ns + 1) * sizeof(mps_real));
     c->relax = mps_param_real(sec, "relaxation");
+    c->relax_time = mps_param_real(sec, "relaxation_time");
+    if (c->relax_time > 0.0 && c->relax < 1.0)
+        return mps_section_error(e, MPS_ERR_INPUT, sec, "relaxation_time",
+                                 "%s: relaxation_time = %g s and relaxation = %g both set the load filter; "
+                                 "give one of them (relaxation = 1 with a time constant, or relaxation_time = 0)",
+                                 who, c->relax_time, c->relax);
     c->ds_reaction = mps_param_bool(sec, "ds_reaction");
     read_fluid_ds(c, core);
     c->n = v.n;
@@ -435,9 +441,11 @@ mps_status cpl_write_load(cpl_common *c, mps_core *core)
         memcpy(v.vel + 2 * c->s0, c->snap_vel + 2 * c->s0, 2 * c->ns * sizeof(mps_real));
         memcpy(c->prev, c->prev_step, 2 * c->ns * sizeof(mps_real));
     }
-    if (c->relax < 1.0 && c->have_prev) /* under-relaxed load (a first-order filter in time) */
+    /* under-relaxed load: a first-order filter in time, per step or by its time constant */
+    mps_real w = c->relax_time > 0.0 ? -expm1(-mps_core_dt(core) / c->relax_time) : c->relax;
+    if (w < 1.0 && c->have_prev)
         for (size_t k = 0; k < 2 * c->ns; k++)
-            c->load[k] = c->relax * c->load[k] + (1.0 - c->relax) * c->prev[k];
+            c->load[k] = w * c->load[k] + (1.0 - w) * c->prev[k];
     memcpy(c->prev, c->load, 2 * c->ns * sizeof(mps_real));
     c->have_prev = true;
     memset(a, 0, 2 * v.n * sizeof(mps_real));

@@ -19,6 +19,11 @@
     {"relaxation", MPS_PARAM_REAL, "1", 0, 1, MPS_PARAM_MIN_OPEN, NULL, 0, "",                                      \
      "Load written at COUPLE = relaxation * this step's load + (1 - relaxation) * the previous one (1: no "        \
      "filter). Below 1 it damps step-to-step pressure noise at a lag of about dt (1 - relaxation)/relaxation."},   \
+    {"relaxation_time", MPS_PARAM_REAL, "0", 0, 1, 0, NULL, 0, "s",                                                \
+     "The same filter by its time constant tau (0: off, relaxation decides): this step's load has the weight "    \
+     "1 - exp(-dt/tau), so the lag is tau whatever the step. A per-step relaxation filters less in time as the "  \
+     "step shrinks; on the elastic wedge at dt_max 1.25e-6 s relaxation = 0.5 let the load diverge and 0.1 held "  \
+     "it (docs/theory-coupling.md section 11). Leave relaxation at 1 when this is set."},                         \
     {"boundary_pressure", MPS_PARAM_CHOICE, "extrapolated", 0, 0, 0, "extrapolated|ppe|max", 0, NULL,                     \
      "Pressure of structure particles that the fluid's correction sees: 'ppe' keeps the PPE's value; "           \
      "'extrapolated' replaces it by the fluid's pressure carried to the particle hydrostatically (Adami et al. "  \
@@ -64,6 +69,7 @@ typedef struct cpl_common {
     mps_real *pext;         /* [ns] extrapolated boundary pressure (scratch) */
     mps_real *prev;         /* [2 ns] load written at the previous COUPLE (relaxation) */
     mps_real relax;
+    mps_real relax_time; /* [s] time constant of the load filter, 0: per-step relax */
     bool have_prev;
     bool ds_reaction;       /* rebuild the DS reaction (needs the fluid's ds keys) */
     mps_kernel kernel;      /* the fluid's kernel, re ratio and alpha_ds (DS reaction) */

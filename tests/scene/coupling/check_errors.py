@@ -151,4 +151,19 @@ for name, sets, want in (("symplectic", [], None), ("newmark", ["solid.integrato
         ck.check(r.returncode == 2 and want in r.stderr and "[coupling] added_mass" in r.stderr,
                  f"aitken with {name}: exit {r.returncode} (want 2), message: {r.stderr.strip()[-200:]}")
 
+# The load filter is set either per step (relaxation) or by its time constant
+# (relaxation_time): both at once is bad input on [coupling] relaxation_time, either alone is accepted.
+for coupling in ("pressure_gradient", "pressure_integration"):
+    for name, sets, ok in (("time constant", ["coupling.relaxation_time=1e-5"], True),
+                           ("both", ["coupling.relaxation=0.5", "coupling.relaxation_time=1e-5"], False)):
+        cmd = ["check", PLATE, "--set", f"coupling.type={coupling}"]
+        for kv in sets:
+            cmd += ["--set", kv]
+        r = subprocess.run([mpsfsi] + cmd, capture_output=True, text=True, timeout=60)
+        if ok:
+            ck.check(r.returncode == 0, f"{coupling}, filter {name}: exit {r.returncode} (want 0): {r.stderr.strip()[-200:]}")
+        else:
+            ck.check(r.returncode == 2 and "[coupling] relaxation_time" in r.stderr and "relaxation = 0.5" in r.stderr,
+                     f"{coupling}, filter {name}: exit {r.returncode} (want 2), message: {r.stderr.strip()[-200:]}")
+
 sys.exit(ck.done())

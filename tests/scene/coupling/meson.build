@@ -26,6 +26,11 @@ test('coupling_dt_momentum', python3,
   args : [files('check_dt_momentum.py'), mpsfsi_exe, files('rigid_wedge.ini'), meson.current_build_dir() / 'dt_momentum'],
   depends : coupling_depends, env : coupling_env, suite : 'scene', timeout : 120)
 
+test('coupling_small_step_filter', python3,
+  args : [files('check_small_step_filter.py'), mpsfsi_exe, meson.project_source_root() / 'configs/elastic_wedge.ini',
+          meson.current_build_dir() / 'small_step_filter'],
+  depends : coupling_depends, env : coupling_env, suite : 'scene', timeout : 120)
+
 test('coupling_elastic_gate', python3,
   args : [files('check_gate.py'), mpsfsi_exe, meson.project_source_root() / 'configs/elastic_gate.ini',
           meson.current_build_dir() / 'gate',
