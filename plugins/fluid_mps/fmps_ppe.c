@@ -346,12 +346,13 @@ static bool surface_by_sector(const fmps_opts *o, const fmps_view *v, const fmps
     return widest > FMPS_FS_SECTOR_GAP;
 }
 
-static bool surface_by_count(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, size_t i)
+/* The count test; next to a structure (near) refined by the sector test (fs_structure). */
+static bool surface_by_count(const fmps_opts *o, const fmps_view *v, const fmps_ppe_in *in, size_t i, bool near)
 {
     if (o->fs_count_ratio > 0.0 && in->count[i] >= o->fs_count_ratio * o->n0_count)
         return false;
-    if (o->fs_structure == FMPS_FSS_SECTOR && v->role[i] == MPS_ROLE_FLUID &&
-        in->nd[i] >= FMPS_FS_SECTOR_DENSE * o->n0 && near_solid(o, v, i))
+    if (near && o->fs_structure == FMPS_FSS_SECTOR && v->role[i] == MPS_ROLE_FLUID &&
+        in->nd[i] >= FMPS_FS_SECTOR_DENSE * o->n0)
         return surface_by_sector(o, v, in, i);
     return true;
 }
@@ -370,13 +371,16 @@ static void flag_free_surface(const fmps_opts *o, const fmps_view *v, const fmps
             fs[i] = 0;
             if (!fmps_carries_pressure(v->role[i]) || in->nd[i] >= o->beta_fs * o->n0)
                 continue;
-            if (o->fs_aux == FMPS_FS_SCAN && !near_solid(o, v, i))
+            if (o->fs_aux == FMPS_FS_NONE) {
+                fs[i] = 1;
+                continue;
+            }
+            bool near = near_solid(o, v, i);
+            if (o->fs_aux == FMPS_FS_SCAN && !near)
                 fs[i] = in->count[i] < FMPS_FS_SPARSE * o->n0_count ||
                         (in->count[i] < FMPS_FS_DENSE * o->n0_count && surface_by_scan(o, v, in, i));
-            else if (o->fs_aux != FMPS_FS_NONE)
-                fs[i] = surface_by_count(o, v, in, i);
             else
-                fs[i] = 1;
+                fs[i] = surface_by_count(o, v, in, i, near);
         }
     }
 }

@@ -572,8 +572,10 @@ static void test_hydrostatic(int source, int ecs, int lap, int grad, int ds)
     cloud_free(&c);
 }
 
-/* Flags of fmps_ppe_assemble for the particles of c (fs[n]). */
-static void surface_flags(const fmps_opts *o, cloud *c, int32_t *fs)
+/* Flags of fmps_ppe_assemble for the particles of c (fs[n]); with nd_i != SIZE_MAX also the
+ * number density (as n/n0) and neighbour count of particle nd_i. */
+static void surface_flags_at(const fmps_opts *o, cloud *c, int32_t *fs, size_t nd_i, mps_real *nd_ratio,
+                             mps_real *count)
 {
     size_t n = c->n;
     mps_real *nd = calloc(n, sizeof *nd), *cnt = calloc(n, sizeof *cnt), *zero = calloc(n, sizeof *zero);
@@ -585,10 +587,19 @@ static void surface_flags(const fmps_opts *o, cloud *c, int32_t *fs)
     fmps_ppe_create(&s, o, &e);
     mps_status rc = fmps_ppe_assemble(s, &v, &in, fs, &e);
     CHECK(rc == MPS_OK, "free-surface tank: assembly failed: %s", e.msg);
+    if (nd_i != SIZE_MAX) {
+        *nd_ratio = nd[nd_i] / o->n0;
+        *count = cnt[nd_i];
+    }
     fmps_ppe_destroy(&s);
     free(nd);
     free(cnt);
     free(zero);
+}
+
+static void surface_flags(const fmps_opts *o, cloud *c, int32_t *fs)
+{
+    surface_flags_at(o, c, fs, SIZE_MAX, NULL, NULL);
 }
 
 static void test_free_surface(void)
@@ -634,10 +645,12 @@ static void test_free_surface(void)
 /* 5b. Free surface next to a structure (fs_structure): a tank of water on the lattice with a
  *     3-row solid plate over its middle columns, its lowest row GAP d above the top fluid
  *     row (the 1.2-1.4 d between the first fluid row and a slamming wedge's face particles
- *     of configs/elastic_wedge.ini). The top-row particles under the plate have fewer
- *     than 0.8 N0 neighbours, so the count test makes them Dirichlet although the plate closes
- *     them in; the sector test keeps them as unknowns. The top-row particles beside the
- *     plate (a solid particle in their support, the air above them) stay Dirichlet with both. */
+ *     of configs/elastic_wedge.ini). On the lattice the top row under the plate is either
+ *     full enough for the count test (18 neighbours at 1.25 d) or too sparse for the sector
+ *     test's density guard (n/n0 = 0.78 at 1.4 d), so both rules give the same flags there;
+ *     what this checks is that the sector test never adds a flag and that the top-row
+ *     particles beside the plate (a solid particle in their support, the air above them)
+ *     stay Dirichlet. The freed case is the wedge snapshot's particle set below. */
 static void structure_surface_flags(mps_real gap, int rule, int *under, int *beside, int *n_under,
                                     int *n_beside, mps_real *nd_under, mps_real *cnt_under)
 {
@@ -653,10 +666,9 @@ static void structure_surface_flags(mps_real gap, int rule, int *under, int *bes
         for (int b = 0; b < 3; b++)
             cloud_add(&c, (a + 0.5) * d, (nh - 0.5 + gap + b) * d, d, MPS_ROLE_SOLID);
     int32_t *fs = calloc(c.n, sizeof *fs);
-    mps_real *nd = calloc(c.n, sizeof *nd), *cnt = calloc(c.n, sizeof *cnt);
-    fmps_view v = cloud_view(&c, &o);
-    fmps_number_density(&o, &v, nd, cnt);
-    surface_flags(&o, &c, fs);
+    /* the fluid particles are the first nw x nh of build_tank, column by column */
+    size_t mid = (size_t)((p0 + p1) / 2 * nh + nh - 1);
+    surface_flags_at(&o, &c, fs, mid, nd_under, cnt_under);
     *under = *beside = *n_under = *n_beside = 0;
     for (size_t i = 0; i < c.n; i++) {
         int a = (int)floor(c.pos[2 * i] / d), b = (int)floor(c.pos[2 * i + 1] / d);
@@ -665,16 +677,12 @@ static void structure_surface_flags(mps_real gap, int rule, int *under, int *bes
         if (a >= p0 + 1 && a < p1 - 1) { /* under the plate, a column in from its ends */
             *under += fs[i];
             (*n_under)++;
-            *nd_under = nd[i] / o.n0;
-            *cnt_under = cnt[i];
         } else if (a >= p0 - 3 && a < p0 - 1) { /* beside it, the plate's end in their support */
             *beside += fs[i];
             (*n_beside)++;
         }
     }
     free(fs);
-    free(nd);
-    free(cnt);
     cloud_free(&c);
 }
 
@@ -793,16 +801,9 @@ static int fixture_flag(const mps_real (*pts)[3], size_t n, mps_real d, int rule
     for (size_t k = 0; k < n; k++)
         cloud_add(&c, 1e-3 * pts[k][0], 1e-3 * pts[k][1], d, (int)pts[k][2]);
     int32_t *fs = calloc(c.n, sizeof *fs);
-    mps_real *nd = calloc(c.n, sizeof *nd), *cnt = calloc(c.n, sizeof *cnt);
-    fmps_view v = cloud_view(&c, &o);
-    fmps_number_density(&o, &v, nd, cnt);
-    surface_flags(&o, &c, fs);
+    surface_flags_at(&o, &c, fs, 0, nd0, cnt0);
     int flag = fs[0];
-    *nd0 = nd[0] / o.n0;
-    *cnt0 = cnt[0];
     free(fs);
-    free(nd);
-    free(cnt);
     cloud_free(&c);
     return flag;
 }

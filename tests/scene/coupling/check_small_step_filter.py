@@ -9,7 +9,7 @@ Asserted with [coupling] relaxation_time = 1.25e-5 s (relaxation = 1): the run
 completes, every probe value is finite, and the mean vertical force over
 0.3-0.6 ms is within 35% of Wagner's rigid-wedge force over the same window
 (tests/scene/wedge/slam.py). Measured +3%. The band: at this coarse resolution
-the same window's mean lies between -25% and +3% of Wagner's over the time
+the same window's mean lies between -19% and +3% of Wagner's over the time
 steps and rules measured (config step to 1.25e-6 s, both free-surface rules;
 docs/theory-coupling.md section 11), while a diverging
 load is an order of magnitude off: with the per-step filter relaxation = 0.5 (the
