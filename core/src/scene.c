@@ -107,12 +107,20 @@ static mps_status plate_points(body_ctx *bc, const mps_real start[2], mps_real l
         for (long i = 0; i < na; i++) {
             mps_real a = (i + 0.5) * bc->d, n = (j + 0.5) * bc->d;
             mps_real x = start[0] + a * ca - n * sa, y = start[1] + a * sa + n * ca;
-            /* Wedge halves meet at the keel's vertical plane: keep each half on its side. */
-            if (mirror_side > 0 && x <= start[0])
-                continue;
+            /* Wedge halves meet at the keel's vertical plane: keep each half on its side. A point
+               of the right half that falls less than d/2 beyond the plane has its mirror image
+               (the left half's point) as close on the other side: neither is kept, and the seam
+               would be open there (at delta/d = 4 the inner corner lost a whole particle row and
+               the keel acted as a hinge, docs/validation-wedge.md "The keel seam"). One particle
+               on the plane takes the pair's place, made by the right half only. */
+            if (mirror_side > 0 && x <= start[0]) {
+                if (x <= start[0] - 0.5 * bc->d)
+                    continue;
+                x = start[0];
+            }
             if (mirror_side < 0) {
                 x = 2.0 * start[0] - x;
-                if (x >= start[0])
+                if (x >= start[0] - 1e-12 * bc->d)
                     continue;
             }
             MPS_TRY(add(bc, bc->role, x, y));
@@ -244,13 +252,15 @@ static mps_status build_group(mps_core *c, const mps_section *s)
                                  "groups select wall or solid particles; '%s' is a fluid body", bname);
     mps_real r[4];
     mps_param_vec(s, "region", r, 4);
+    mps_real turn = mps_param_real(s, "angle") * M_PI / 180.0, ca = cos(turn), sa = sin(turn);
     mps_pview v = mps_particles_view(c->P);
     mps_group_info g = {.name = mps_strdup(mps_section_name(s) + strlen("group."))};
     g.idx = mps_alloc((v.n ? v.n : 1) * sizeof(mps_index));
     if (!g.name || !g.idx)
         return mps_err_set(&c->err, MPS_ERR_INTERNAL, "out of memory");
     for (size_t i = 0; i < v.n; i++) {
-        mps_real x = v.pos[2 * i], y = v.pos[2 * i + 1];
+        mps_real x = v.pos[2 * i] * ca + v.pos[2 * i + 1] * sa;
+        mps_real y = -v.pos[2 * i] * sa + v.pos[2 * i + 1] * ca;
         if (v.body[i] == b && x >= r[0] && x <= r[2] && y >= r[1] && y <= r[3])
             g.idx[g.n++] = (mps_index)i;
     }

@@ -88,6 +88,8 @@ const mps_param mps_schema_group[] = {
     {"body", MPS_PARAM_STRING, NULL, 0, 0, MPS_PARAM_REQUIRED, NULL, 0, NULL, "Body whose particles are selected (a wall or solid body)."},
     {"region", MPS_PARAM_VEC, NULL, 0, 0, MPS_PARAM_REQUIRED | NOLIM, NULL, 4, "m",
      "xmin ymin xmax ymax: particles of the body with centres inside are in the group (must select at least one)."},
+    {"angle", MPS_PARAM_REAL, "0", -360, 360, 0, NULL, 0, "deg",
+     "The region is a box in axes turned counter-clockwise by this angle about the origin: a particle at (x, y) is in the group if (x cos a + y sin a, -x sin a + y cos a) lies in it. For a box along a sloping plate, e.g. the particle columns at the end of a wedge's face (configs/elastic_wedge.ini)."},
     {0}};
 
 const mps_param mps_schema_probe[] = {

@@ -62,7 +62,7 @@ typedef struct fmps_opts {
     mps_real fs_count_ratio;/* free surface (fs_aux = count): neighbour count < ratio * N0 */
     int fs_structure;       /* enum fmps_fs_structure: the test next to a structure */
     mps_real sound_speed;   /* artificial compressibility of the PPE, 0 = off */
-    mps_real courant, visc_number; /* time-step limits */
+    mps_real courant, courant_speed, visc_number; /* time-step limits */
     mps_real cholmod_switch; /* CHOLMOD's supernodal_switch: supernodal when flops/nnz(L) >= this */
     mps_real pcg_tol;
     long pcg_maxiter;

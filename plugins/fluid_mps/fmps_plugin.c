@@ -50,7 +50,9 @@ static const mps_param fmps_params[] = {
     {"restitution", MPS_PARAM_REAL, "0.2", 0.0, 1.0, 0, NULL, 0, "",
      "Collision model: coefficient of restitution of the normal relative velocity (MPS-Basic: 0.2)."},
     {"courant", MPS_PARAM_REAL, "0.2", 0.0, 1.0, MPS_PARAM_MIN_OPEN, NULL, 0, "",
-     "Courant number: dt <= courant d0 / u_max."},
+     "Courant number: dt <= courant d0 / max(u_max, courant_speed)."},
+    {"courant_speed", MPS_PARAM_REAL, "0", 0.0, 1e6, 0, NULL, 0, "m/s",
+     "The speed the Courant condition assumes at least (0: the fastest particle's alone). For an impact whose fastest flow is thinner than a particle at first: a wedge's spray jet moves at Wagner's 2 dc/dt = pi V / tan(deadrise), ten times the entry speed, long before a coarse fluid shows it, while the wetted edge moves a particle in a few steps. See docs/validation-wedge.md, \"Time step of the impact\"."},
     {"viscous_number", MPS_PARAM_REAL, "0.2", 0.0, 1.0, MPS_PARAM_MIN_OPEN, NULL, 0, "",
      "Viscous limit: dt <= viscous_number d0^2 / nu."},
     {"beta", MPS_PARAM_REAL, "0.97", 0.0, 1.0, MPS_PARAM_MIN_OPEN | MPS_PARAM_MAX_OPEN, NULL, 0, "",
@@ -169,6 +171,7 @@ static mps_status read_opts(fmps_opts *o, const mps_section *s)
     o->amg_reuse = mps_param_int(s, "amg_reuse");
     o->sound_speed = mps_param_real(s, "sound_speed");
     o->courant = mps_param_real(s, "courant");
+    o->courant_speed = mps_param_real(s, "courant_speed");
     o->visc_number = mps_param_real(s, "viscous_number");
     return MPS_OK;
 }
@@ -584,10 +587,11 @@ static mps_status fmps_dt_limit(void *ctx, mps_core *core, mps_real *dt_max, con
             continue;
         u2 = fmax(u2, pv.vel[2 * i] * pv.vel[2 * i] + pv.vel[2 * i + 1] * pv.vel[2 * i + 1]);
     }
-    mps_real dc = u2 > 0 ? c->o.courant * c->d_min / sqrt(u2) : 1e30;
+    mps_real u = fmax(sqrt(u2), c->o.courant_speed);
+    mps_real dc = u > 0 ? c->o.courant * c->d_min / u : 1e30;
     mps_real dv = c->o.nu > 0 ? c->o.visc_number * c->d_min * c->d_min / c->o.nu : 1e30;
     *dt_max = fmin(dc, dv);
-    *reason = dc <= dv ? "courant" : "viscous";
+    *reason = dc > dv ? "viscous" : c->o.courant_speed > sqrt(u2) ? "courant_speed" : "courant";
     return MPS_OK;
 }
 

@@ -51,7 +51,7 @@ if r.returncode == 0:
     ck.check(abs(q - 1.0) <= 0.35, f"relaxation_time = 1.25e-5 s: mean F_y over 0.3-0.6 ms {f / 1e6:.2f} MN/m, "
              f"Wagner {fw / 1e6:.2f} MN/m, ratio {q:.2f}")
 out = os.path.join(work, "per_step")
-if ck.run(scene, out, BASE + ["coupling.relaxation=0.5"]).returncode == 0:
+if ck.run(scene, out, BASE + ["coupling.relaxation=0.5", "coupling.relaxation_time=0"]).returncode == 0:
     q, f, fw = mean_force_ratio(out)
     print(f"info: relaxation = 0.5 per step: mean F_y over 0.3-0.6 ms {f / 1e6:.2f} MN/m, ratio {q:.2f}")
 sys.exit(ck.done())

@@ -32,6 +32,12 @@ if 'solid_elastic' in plugin_modules and 'integrator_symplectic' in plugin_modul
     args : [files('bc_kinematics.py'), mpsfsi_exe, files('bc_kinematics.ini'), meson.current_build_dir() / 'bc_kinematics'],
     depends : solid_deps, suite : 'scene', timeout : 60)
 
+  if 'effect_gravity' in plugin_modules
+    test('solid_group_angle', python3,
+      args : [files('group_angle.py'), mpsfsi_exe, files('group_angle.ini'), meson.current_build_dir() / 'group_angle'],
+      depends : solid_deps + [plugin_modules['effect_gravity']], suite : 'scene', timeout : 60)
+  endif
+
   foreach bad : ['no_support', 'bc_unknown_group', 'clamp_empty', 'bc_wall_group', 'mirror_not_separated']
     test('solid_bad_' + bad, python3,
       args : [files('bad_input.py'), mpsfsi_exe, files(bad + '.ini'), meson.current_build_dir() / 'bad_' + bad],

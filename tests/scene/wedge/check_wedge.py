@@ -9,8 +9,8 @@ Asserts (besides slam.check_common: completes, finite, no penetration, no gap):
     SPH about 6.0-6.7, Oger 2010 SPH 6.5-7.5 MPa, i.e. up to 25% below
     Wagner), and at delta/d0 = 4 the probe's kernel (2.1 d0 = 21 mm) covers a
     fair part of the early wetted half-width (27-107 mm). The 10% target of
-    the issue is tracked at delta/d0 = 5 by validate.sh (not met: about -30%,
-    docs/validation-wedge.md); this test guards against gross errors.
+    the issue is tracked at delta/d0 = 5 by validate.sh (-8% with the config's
+    impact step, docs/validation-wedge.md); this test guards against gross errors.
  2. vertical force on the wedge averaged over 0.3-0.8 ms within 30% of Wagner's
     rigid-wedge force pi rho V c dc/dt. An integrated quantity, much less noisy
     than a point pressure. Tolerance: the elastic wedge unloads itself -
@@ -27,6 +27,12 @@ Asserts (besides slam.check_common: completes, finite, no penetration, no gap):
  4. the displacement of C is normal to the panel: d_C (= dy / cos b) and the
     exact normal component cos b dy - sin b dx agree within 5% (so d_C is the
     deflection).
+ 5. the time step of the impact: [fluid] courant_speed is Wagner's jet speed
+    pi V / tan(beta) (to 0.1%: the config states it to 4 digits), and no step
+    over 0.1-0.4 ms exceeds courant d0 / courant_speed (to rounding), which
+    moves the wetted edge dc/dt dt = courant d0 / 2 per step; without the key
+    the particles' own Courant step there is the config's dt_max (about 7x
+    longer; docs/validation-wedge.md, "Time step of the impact").
 """
 import math
 import sys
@@ -70,7 +76,23 @@ def main():
     print("exact normal deflection %.3f mm (in-plane part %.1f%%)" % (w * 1e3, 100 * abs(dc - w) / abs(w)))
     if abs(dc - w) > 0.05 * abs(w):
         slam.fail("C moves along the panel too: d_C %.3g m vs normal component %.3g m" % (dc, w))
+    check_impact_step(out, sc, t)
     print("PASS")
+
+
+def check_impact_step(out, sc, t):
+    cp = slam.read_resolved(out)
+    us = float(cp.get("fluid", "courant_speed").split(";")[0])
+    cfl = float(cp.get("fluid", "courant").split(";")[0])
+    jet = 2 * sc.cdot()
+    print("courant_speed %.1f m/s, Wagner's jet speed %.1f m/s" % (us, jet))
+    if abs(us / jet - 1) > 1e-3:
+        slam.fail("[fluid] courant_speed %.4g m/s is not Wagner's jet speed %.4g m/s" % (us, jet))
+    steps = [b - a for a, b in zip(t, t[1:]) if 1e-4 <= a <= 4e-4]
+    bound = cfl * sc.d0 / us
+    print("steps over 0.1-0.4 ms: %d, longest %.3g s, bound %.3g s" % (len(steps), max(steps), bound))
+    if max(steps) > bound * (1 + 1e-6):
+        slam.fail("a step of %.3g s over 0.1-0.4 ms exceeds courant d0 / courant_speed = %.3g s" % (max(steps), bound))
 
 
 if __name__ == "__main__":
