@@ -19,6 +19,13 @@ foreach cpl : ['pressure_gradient', 'pressure_integration']
             meson.current_build_dir() / 'wedge_' + cpl] + wedge_small + ['--set', 'coupling.type=' + cpl],
     depends : wedge_deps, suite : 'scene', timeout : 120)
 endforeach
+# The wedge's structure alone under a uniform load against a clamped-clamped beam,
+# at delta/d0 = 3, 4, 5 (the config's supports and shape; under 10 s).
+test('wedge_structure_static', python3,
+  args : [files('check_wedge_static.py'), mpsfsi_exe, wedge_cfg / 'elastic_wedge.ini',
+          meson.current_build_dir() / 'wedge_static'],
+  depends : [plugin_modules['solid_elastic'], plugin_modules['integrator_symplectic'],
+             plugin_modules['effect_gravity']], suite : 'scene', timeout : 120)
 # The same with the fluid under the keel twice as fine (configs/elastic_wedge.ini's
 # [body.keel_water] refine = 2: a fluid-fluid resolution interface under impact);
 # check_wedge.py's coarse tolerances, unchanged (the refined keel pressure is nearer
