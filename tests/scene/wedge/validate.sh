@@ -121,13 +121,15 @@ plot "$OUT/ref_y_displacement_analytical.dat" u (\$1*1e3):(\$2*1e3) w l lw 3 lc 
      "$OUT/wedge_pg_5_keel2.dat" u 1:"d_c" w l dt 5 lw 2 t "mpsfsi delta/d0 = 5, fluid under the keel 2x finer"
 set output "$PNG_DIR/wedge_pA.png"
 set title "Elastic wedge, 30 m/s: keel pressure p_A (delta/d0 = 5)"
-set ylabel "p [MPa]"; set key top right
+# the first one or two steps of the contact reach 30-100 MPa (p ~ rho V d0 / dt): off the scale
+set ylabel "p [MPa]"; set key top right; set yrange [-10:40]
 plot "$OUT/wedge_pg_5.dat" u 1:"p_a" w l lc rgb "#2060c0" t "mpsfsi pressure_gradient", \
      "$OUT/wedge_pg_5_keel2.dat" u 1:"p_a" w l lc rgb "#d07020" t "mpsfsi, fluid under the keel 2x finer", \
      "$OUT/ref_pressure_point_A_analytical.dat" u (\$1*1e3):(\$2*10) w l lw 3 lc rgb "black" t "Scolan 2004", \
      "$OUT/ref_pressure_point_A_oger_2010_sph.dat" u (\$1*1e3):(\$2*10) w l dt 2 lc rgb "gray40" t "Oger 2010 SPH", \
      "$OUT/ref_pressure_point_A_khayyer_2018_sph.dat" u (\$1*1e3):(\$2*10) w l dt 3 lc rgb "gray40" t "Khayyer 2018 SPH"
 set output "$PNG_DIR/wedge_pABCD.png"
+set autoscale y
 set title "Elastic wedge, 30 m/s: pressure at A-D (delta/d0 = 5)"
 plot for [c in "p_a p_b p_c p_d"] "$OUT/wedge_pg_5.dat" u 1:(column(c)) w l lw 2 t c
 EOF
