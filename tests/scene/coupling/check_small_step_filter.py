@@ -13,8 +13,10 @@ the same window's mean lies between -19% and +3% of Wagner's over the time
 steps and rules measured (config step to 1.25e-6 s, both free-surface rules;
 docs/theory-coupling.md section 11), while a diverging
 load is an order of magnitude off: with the per-step filter relaxation = 0.5 (the
-config's) the same run gives a mean of about 19 times Wagner's (measured 56 MN/m
-against 3.0); printed here, not asserted. A per-step weight filters less in time
+config's before the fourteenth session) the same run gave a mean of about 19 times
+Wagner's (measured 56 MN/m against 3.0), and with the wedge's Courant 0.1 since then it
+stops with exit 1 at 0.54 ms (a water particle at 1.4 km/s inside the wedge); printed
+here, not asserted. A per-step weight filters less in time
 as the step shrinks; the time constant keeps the filter's lag, whatever the step.
 """
 import os
@@ -51,7 +53,10 @@ if r.returncode == 0:
     ck.check(abs(q - 1.0) <= 0.35, f"relaxation_time = 1.25e-5 s: mean F_y over 0.3-0.6 ms {f / 1e6:.2f} MN/m, "
              f"Wagner {fw / 1e6:.2f} MN/m, ratio {q:.2f}")
 out = os.path.join(work, "per_step")
-if ck.run(scene, out, BASE + ["coupling.relaxation=0.5", "coupling.relaxation_time=0"]).returncode == 0:
+r = ck.run(scene, out, BASE + ["coupling.relaxation=0.5", "coupling.relaxation_time=0"], expect=None)
+if r.returncode == 0:
     q, f, fw = mean_force_ratio(out)
     print(f"info: relaxation = 0.5 per step: mean F_y over 0.3-0.6 ms {f / 1e6:.2f} MN/m, ratio {q:.2f}")
+else:  # the diverging load can also end in the run's own diagnosis (exit 1)
+    print(f"info: relaxation = 0.5 per step: exit {r.returncode}: {r.stderr.strip().splitlines()[-1][:300]}")
 sys.exit(ck.done())

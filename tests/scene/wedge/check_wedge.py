@@ -31,7 +31,7 @@ Asserts (besides slam.check_common: completes, finite, no penetration, no gap):
     pi V / tan(beta) (to 0.1%: the config states it to 4 digits), and no step
     over 0.1-0.4 ms exceeds courant d0 / courant_speed (to rounding), which
     moves the wetted edge dc/dt dt = courant d0 / 2 per step; without the key
-    the particles' own Courant step there is the config's dt_max (about 7x
+    the particles' own Courant step there is the config's dt_max (about 10x
     longer; docs/validation-wedge.md, "Time step of the impact").
 """
 import math

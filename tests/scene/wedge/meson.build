@@ -27,12 +27,14 @@ test('wedge_structure_static', python3,
   depends : [plugin_modules['solid_elastic'], plugin_modules['integrator_symplectic'],
              plugin_modules['effect_gravity']], suite : 'scene', timeout : 120)
 # The same with the fluid under the keel twice as fine (configs/elastic_wedge.ini's
-# [body.keel_water] refine = 2: a fluid-fluid resolution interface under impact);
+# [body.keel_water] refine = 2: a fluid-fluid resolution interface under impact), at the
+# paper's Courant 0.2 as the config's comment says for the refined block;
 # check_wedge.py's coarse tolerances, unchanged (the refined keel pressure is nearer
 # Wagner's, docs/validation-wedge.md).
 test('wedge_coarse_refined_keel', python3,
   args : [files('check_wedge.py'), mpsfsi_exe, wedge_cfg / 'elastic_wedge.ini',
-          meson.current_build_dir() / 'wedge_refined'] + wedge_small + ['--set', 'body.keel_water.refine=2'],
+          meson.current_build_dir() / 'wedge_refined'] + wedge_small + ['--set', 'body.keel_water.refine=2',
+          '--set', 'fluid.courant=0.2'],
   depends : wedge_deps, suite : 'scene', timeout : 120)
 
 # The panel tests' tank: 1.6 m x 0.4 m at delta/d0 = 2 (coarse). At 4 m/s and

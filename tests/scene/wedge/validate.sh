@@ -60,9 +60,11 @@ run wedge_pg_4 "$W" --set simulation.spacing=0.01
 run wedge_pg_5 "$W" --set simulation.spacing=0.008
 run wedge_pi_4 "$W" --set simulation.spacing=0.01 --set coupling.type=pressure_integration
 # the fluid under the keel twice as fine ([body.keel_water] refine = 2): with the
-# paper's finest solid (delta/d0 = 5) and with a solid at delta/d0 = 10
-run wedge_pg_5_keel2 "$W" --set simulation.spacing=0.008 --set body.keel_water.refine=2
-run wedge_pg_10_keel2 "$W" --set simulation.spacing=0.008 --set body.keel_water.refine=2 --set body.wedge.spacing=0.004
+# paper's finest solid (delta/d0 = 5) and with a solid at delta/d0 = 10, at the
+# paper's Courant 0.2: at the config's 0.1 the first stops at 1.80 ms (step collapse;
+# docs/validation-wedge.md, "Time step of the impact")
+run wedge_pg_5_keel2 "$W" --set simulation.spacing=0.008 --set body.keel_water.refine=2 --set fluid.courant=0.2
+run wedge_pg_10_keel2 "$W" --set simulation.spacing=0.008 --set body.keel_water.refine=2 --set body.wedge.spacing=0.004 --set fluid.courant=0.2
 
 if has_scene panels; then
 # ---- marine panels (paper 3.2) -------------------------------------------
