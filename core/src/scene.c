@@ -111,7 +111,7 @@ static mps_status plate_points(body_ctx *bc, const mps_real start[2], mps_real l
                of the right half that falls less than d/2 beyond the plane has its mirror image
                (the left half's point) as close on the other side: neither is kept, and the seam
                would be open there (at delta/d = 4 the inner corner lost a whole particle row and
-               the keel acted as a hinge, docs/validation-wedge.md "The keel seam"). One particle
+               the keel acted as a hinge, docs/validation-wedge.md "Time step of the impact"). One particle
                on the plane takes the pair's place, made by the right half only. */
             if (mirror_side > 0 && x <= start[0]) {
                 if (x <= start[0] - 0.5 * bc->d)
@@ -120,6 +120,8 @@ static mps_status plate_points(body_ctx *bc, const mps_real start[2], mps_real l
             }
             if (mirror_side < 0) {
                 x = 2.0 * start[0] - x;
+                /* the plane belongs to the right half; the margin drops a left point that
+                   rounding put a hair on this side of a right point kept just beyond it */
                 if (x >= start[0] - 1e-12 * bc->d)
                     continue;
             }
@@ -271,7 +273,8 @@ static mps_status build_group(mps_core *c, const mps_section *s)
     c->groups[c->ngroups++] = g;
     if (g.n == 0)
         return mps_section_error(&c->err, MPS_ERR_INPUT, s, "region",
-                                 "selects no particle of body '%s' (region %g %g %g %g)", bname, r[0], r[1], r[2], r[3]);
+                                 "selects no particle of body '%s' (region %g %g %g %g, in axes turned by angle = %g deg)",
+                                 bname, r[0], r[1], r[2], r[3], mps_param_real(s, "angle"));
     return MPS_OK;
 }
 

@@ -58,5 +58,6 @@ if r.returncode == 0:
     q, f, fw = mean_force_ratio(out)
     print(f"info: relaxation = 0.5 per step: mean F_y over 0.3-0.6 ms {f / 1e6:.2f} MN/m, ratio {q:.2f}")
 else:  # the diverging load can also end in the run's own diagnosis (exit 1)
-    print(f"info: relaxation = 0.5 per step: exit {r.returncode}: {r.stderr.strip().splitlines()[-1][:300]}")
+    last = (r.stderr.strip().splitlines() or [""])[-1]
+    print(f"info: relaxation = 0.5 per step: exit {r.returncode}: {last[:300]}")
 sys.exit(ck.done())
